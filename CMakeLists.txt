@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.25)
+project(vkdemo LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+add_compile_options(-Wall -Wextra)
+# Release builds keep assert() alive too: VK_CHECK never depends on it, but tests read better with it.
+string(REPLACE "-DNDEBUG" "" CMAKE_CXX_FLAGS_RELEASE "${CMAKE_CXX_FLAGS_RELEASE}")
+
+find_package(Vulkan REQUIRED)
+find_package(glm REQUIRED)
+find_package(OpenImageIO REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(Threads REQUIRED)
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+find_program(SPIRV_VAL spirv-val)
+
+include(cmake/Shaders.cmake)
+
+# --- pure C++: maths, images, meshes, tangents (no Vulkan) -------------------
+file(GLOB CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
+add_library(vkdemo_core STATIC ${CORE_SOURCES})
+target_include_directories(vkdemo_core PUBLIC src shaders)
+target_link_libraries(vkdemo_core PUBLIC glm::glm OpenImageIO::OpenImageIO TBB::tbb Threads::Threads)
+target_compile_definitions(vkdemo_core PUBLIC GLM_FORCE_RADIANS GLM_FORCE_DEPTH_ZERO_TO_ONE)
+
+# --- shaders: name.stage.glsl -> SPIR-V in the build tree, embedded in the binary
+file(GLOB SHADER_SOURCES CONFIGURE_DEPENDS shaders/*.glsl)
+vkdemo_compile_shaders(vkdemo_shaders "${SHADER_SOURCES}")
+
+# --- Vulkan code --------------------------------------------------------------
+file(GLOB GPU_SOURCES CONFIGURE_DEPENDS src/gpu/*.cpp)
+add_library(vkdemo_gpu STATIC ${GPU_SOURCES})
+target_link_libraries(vkdemo_gpu PUBLIC vkdemo_core vkdemo_shaders Vulkan::Vulkan)
+
+# --- the command line -----------------------------------------------------------
+file(GLOB CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
+add_executable(vkdemo ${CLI_SOURCES})
+target_link_libraries(vkdemo PRIVATE vkdemo_gpu CLI11::CLI11)
+set_target_properties(vkdemo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# --- tests ----------------------------------------------------------------------
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

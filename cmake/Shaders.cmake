@@ -1,0 +1,33 @@
+# Compiles each shaders/NAME.STAGE.glsl to SPIR-V with glslangValidator and embeds the
+# words in a generated C++ source, so the binary needs no files beside it.
+# Generated: build/shaders/NAME.STAGE.spv and build/shaders/embedded_shaders.cpp.
+function(vkdemo_compile_shaders target sources)
+  set(out_dir ${CMAKE_BINARY_DIR}/shaders)
+  file(MAKE_DIRECTORY ${out_dir})
+  file(GLOB shader_includes CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/*.h ${CMAKE_SOURCE_DIR}/shaders/include/*.glsl)
+  set(spv_files)
+  foreach(src ${sources})
+    get_filename_component(name ${src} NAME)           # parallax.frag.glsl
+    string(REGEX REPLACE "\\.glsl$" "" base ${name})   # parallax.frag
+    string(REGEX MATCH "[^.]+$" stage ${base})         # frag
+    set(spv ${out_dir}/${base}.spv)
+    add_custom_command(
+      OUTPUT ${spv}
+      COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.3 -S ${stage}
+              -I${CMAKE_SOURCE_DIR}/shaders -DVKDEMO_GLSL=1 -o ${spv} ${src}
+      DEPENDS ${src} ${shader_includes}
+      COMMENT "glslangValidator ${name}"
+      VERBATIM)
+    list(APPEND spv_files ${spv})
+  endforeach()
+  set(embedded ${out_dir}/embedded_shaders.cpp)
+  add_custom_command(
+    OUTPUT ${embedded}
+    COMMAND ${CMAKE_COMMAND} -DOUT=${embedded} "-DSPV=${spv_files}" -P ${CMAKE_SOURCE_DIR}/cmake/EmbedSpirv.cmake
+    DEPENDS ${spv_files} ${CMAKE_SOURCE_DIR}/cmake/EmbedSpirv.cmake
+    COMMENT "Embedding SPIR-V"
+    VERBATIM)
+  add_library(${target} STATIC ${embedded})
+  target_include_directories(${target} PUBLIC ${CMAKE_SOURCE_DIR}/src)
+  set_property(GLOBAL PROPERTY VKDEMO_SPV_FILES "${spv_files}")
+endfunction()

@@ -1,0 +1,29 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(vkdemo_tests ${TEST_SOURCES})
+target_link_libraries(vkdemo_tests PRIVATE vkdemo_gpu GTest::gtest GTest::gtest_main)
+target_compile_definitions(vkdemo_tests PRIVATE
+  VKDEMO_BINARY="$<TARGET_FILE:vkdemo>"
+  VKDEMO_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  VKDEMO_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+add_dependencies(vkdemo_tests vkdemo)
+
+# Every test runs on lavapipe's CPU device with validation on (tests call the program or the
+# library with validation enabled; see tests/test_util.h). XDG_RUNTIME_DIR keeps the loader quiet.
+set(TEST_ENV "VK_ICD_FILENAMES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json;XDG_RUNTIME_DIR=/tmp;VKDEMO_VALIDATE=1")
+gtest_discover_tests(vkdemo_tests
+  PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600
+  DISCOVERY_TIMEOUT 60)
+
+# spirv-val on every module the build produced.
+get_property(spv_files GLOBAL PROPERTY VKDEMO_SPV_FILES)
+if(SPIRV_VAL)
+  foreach(spv ${spv_files})
+    get_filename_component(name ${spv} NAME)
+    add_test(NAME spirv-val.${name} COMMAND ${SPIRV_VAL} --target-env vulkan1.3 ${spv})
+  endforeach()
+else()
+  message(FATAL_ERROR "spirv-val (package spirv-tools) is needed for the tests")
+endif()
