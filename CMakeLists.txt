@@ -6,13 +6,17 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
-add_compile_options(-Wall -Wextra)
+# Vulkan structs are initialised as {sType} and filled field by field: the warning would fire on each.
+add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
 # Release builds keep assert() alive too: VK_CHECK never depends on it, but tests read better with it.
 string(REPLACE "-DNDEBUG" "" CMAKE_CXX_FLAGS_RELEASE "${CMAKE_CXX_FLAGS_RELEASE}")
 
 find_package(Vulkan REQUIRED)
 find_package(glm REQUIRED)
-find_package(OpenImageIO REQUIRED)
+# OpenImageIO through pkg-config: Debian 12's CMake config for it names /usr/include/opencv4,
+# which exists only when libopencv-dev happens to be installed.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 find_package(TinyGLTF REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(TBB REQUIRED)
@@ -26,7 +30,7 @@ include(cmake/Shaders.cmake)
 file(GLOB CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
 add_library(vkdemo_core STATIC ${CORE_SOURCES})
 target_include_directories(vkdemo_core PUBLIC src shaders)
-target_link_libraries(vkdemo_core PUBLIC glm::glm OpenImageIO::OpenImageIO TBB::tbb Threads::Threads)
+target_link_libraries(vkdemo_core PUBLIC glm::glm PkgConfig::OIIO TBB::tbb Threads::Threads)
 target_compile_definitions(vkdemo_core PUBLIC GLM_FORCE_RADIANS GLM_FORCE_DEPTH_ZERO_TO_ONE)
 
 # --- shaders: name.stage.glsl -> SPIR-V in the build tree, embedded in the binary

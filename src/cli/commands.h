@@ -1,0 +1,15 @@
+// Each command registers its subcommand (options bound to its own settings) and runs when chosen.
+#pragma once
+#include <CLI/CLI.hpp>
+
+#include <functional>
+
+namespace vkdemo {
+
+using Runner = std::function<void()>;
+
+Runner addNormalsCommand(CLI::App& app);
+Runner addDevicesCommand(CLI::App& app);
+Runner addBenchCommand(CLI::App& app);
+
+} // namespace vkdemo

@@ -1,0 +1,161 @@
+#include "cli/normals_command.h"
+
+#include "cli/commands.h"
+#include "gpu/normalmap_pass.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+namespace vkdemo {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msBetween(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+bool isFloatFormat(const std::string& path) {
+  auto ext = std::filesystem::path(path).extension().string();
+  for (auto& c : ext) c = char(std::tolower(c));
+  return ext == ".exr" || ext == ".hdr" || ext == ".pfm";
+}
+
+} // namespace
+
+GradientFilter defaultFilter(int sourceBits) {
+  // 8-bit heights are steps of 1/255: Scharr's cross smoothing hides the terracing they cause.
+  // Deeper sources keep their precision, and the five-point difference keeps fine detail
+  // (SPEC.md §2: ten times less error than a 3×3 kernel at 16-texel wavelengths).
+  return sourceBits > 8 ? GradientFilter::Central4 : GradientFilter::Scharr;
+}
+
+NormalsTimes runNormals(const NormalsOptions& o, bool quiet) {
+  NormalsTimes times;
+  auto start = Clock::now();
+  checkOutputPath(o.output); // fail before any work
+  HeightField field = readHeightField(o.input, o.channel);
+  auto decoded = Clock::now();
+  times.decodeMs = msBetween(start, decoded);
+
+  NormalMapSettings settings;
+  settings.strength = o.strength.value_or(kDefaultStrength);
+  settings.filter = o.filter.value_or(defaultFilter(field.sourceBits));
+  settings.wrap = o.wrap;
+  settings.convention = o.convention;
+
+  Encoding encoding = Encoding::Unorm8;
+  OIIO::TypeDesc fileType = OIIO::TypeDesc::UINT8;
+  if (isFloatFormat(o.output)) {
+    encoding = Encoding::Float32;
+    fileType = OIIO::TypeDesc::FLOAT;
+  } else if (o.bits.value_or(field.sourceBits > 8 ? 16 : 8) == 16) {
+    encoding = Encoding::Unorm16;
+    fileType = OIIO::TypeDesc::UINT16;
+  }
+
+  ImageFileWriter writer(o.output, field.width, field.height, 3, fileType);
+  const size_t stride = bytesPerTexel(encoding);
+  // Bands are written as they come; the alpha of the RGBA texels is skipped by the stride.
+  auto sink = [&](int row0, int row1, const void* texels) {
+    auto t0 = Clock::now();
+    writer.writeRows(row0, row1, texels, stride);
+    times.encodeMs += msBetween(t0, Clock::now());
+  };
+
+  auto computeStart = Clock::now();
+  if (o.cpu) {
+    const int band = 256;
+    std::vector<uint8_t> texels(size_t(band) * field.width * stride);
+    for (int row0 = 0; row0 < field.height; row0 += band) {
+      int row1 = std::min(field.height, row0 + band);
+      auto t0 = Clock::now();
+      normalMapCpu(field, settings, encoding, texels.data(), row0, row1);
+      times.kernelMs += msBetween(t0, Clock::now());
+      sink(row0, row1, texels.data());
+      times.bands++;
+    }
+  } else {
+    GpuSession session(o.device, false);
+    NormalMapPass pass;
+    createNormalMapPass(session.ctx(), pass);
+    try {
+      auto stats = computeNormalMapGpu(session.ctx(), pass, field, settings, encoding, sink);
+      times.kernelMs = stats.kernelMs;
+      times.uploadMs = stats.uploadMs;
+      times.bands = stats.bands;
+    } catch (...) {
+      destroyNormalMapPass(session.ctx(), pass);
+      throw;
+    }
+    destroyNormalMapPass(session.ctx(), pass);
+    session.checkValidation();
+  }
+  times.computeWallMs = msBetween(computeStart, Clock::now()) - times.encodeMs;
+  auto t0 = Clock::now();
+  writer.commit();
+  times.encodeMs += msBetween(t0, Clock::now());
+  times.totalMs = msBetween(start, Clock::now());
+
+  if (!quiet) {
+    const char* bitsText = encoding == Encoding::Float32 ? "float" : encoding == Encoding::Unorm16 ? "16-bit" : "8-bit";
+    std::printf("wrote %s (%dx%d, %s, filter %s, strength %g, wrap %s%s) on %s\n", o.output.c_str(), field.width,
+                field.height, bitsText, toString(settings.filter), settings.strength, toString(settings.wrap),
+                settings.convention == Convention::DirectX ? ", DirectX green" : "", o.cpu ? "the CPU" : "the GPU");
+    std::printf("time %.1f ms: decode %.1f, upload %.1f, %s %.2f, compute wall %.1f, encode %.1f (%d band%s)\n",
+                times.totalMs, times.decodeMs, times.uploadMs, o.cpu ? "cpu kernel" : "gpu kernel", times.kernelMs,
+                times.computeWallMs, times.encodeMs, times.bands, times.bands == 1 ? "" : "s");
+  }
+  return times;
+}
+
+Runner addNormalsCommand(CLI::App& app) {
+  auto o = std::make_shared<NormalsOptions>();
+  CLI::App* cmd = app.add_subcommand("normals", "Make a tangent-space normal map from a height image (compute shader)");
+  cmd->footer(
+      "Heights: a grey image is read as h in [0,1] directly; a colour image by Rec. 709 luminance of its stored\n"
+      "values (or --channel). 16-bit and float images keep their precision throughout.\n"
+      "Output: linear RGB, c = 0.5 n + 0.5, OpenGL convention (+Y up the image) unless --convention directx.\n"
+      "Any size the device's 2D limits allow (16384x16384 on lavapipe): the work is split into bands of rows\n"
+      "that fit the device's storage-buffer limit, so memory stays at about the image's own size.\n"
+      "Example: vkdemo normals height.png -o normal.png --strength 8");
+  cmd->add_option("INPUT", o->input, "Height image (PNG 8/16-bit, EXR, TIFF, JPEG ... anything OpenImageIO reads)")
+      ->required();
+  cmd->add_option("-o,--output", o->output, "Normal map to write (.png, .tif, .exr ...; written atomically)")->required();
+  cmd->add_option("--strength", o->strength,
+                  "S, relief depth in texels per unit of height: n = normalize(-S dh/dx, -S dh/dy, 1). Default 8: "
+                  "a full-range step over 8 texels tilts the normal 45 degrees")
+      ->check(CLI::PositiveNumber);
+  std::map<std::string, GradientFilter> filters{{"central", GradientFilter::Central},
+                                                {"central4", GradientFilter::Central4},
+                                                {"sobel", GradientFilter::Sobel},
+                                                {"scharr", GradientFilter::Scharr}};
+  cmd->add_option("--filter", o->filter,
+                  "Gradient kernel, all unit gain. Default: scharr for 8-bit inputs (smooths quantisation "
+                  "terraces), central4 (five-point, fourth order) for 16-bit and float inputs")
+      ->transform(CLI::CheckedTransformer(filters, CLI::ignore_case));
+  std::map<std::string, Wrap> wraps{{"repeat", Wrap::Repeat}, {"clamp", Wrap::Clamp}, {"mirror", Wrap::Mirror}};
+  cmd->add_option("--wrap", o->wrap, "Edge addressing: repeat (tileable), clamp, mirror")
+      ->transform(CLI::CheckedTransformer(wraps, CLI::ignore_case))
+      ->default_str("repeat");
+  std::map<std::string, Convention> conventions{{"opengl", Convention::OpenGL}, {"directx", Convention::DirectX}};
+  cmd->add_option("--convention", o->convention, "opengl (+Y up the image; glTF, Blender) or directx (green flipped)")
+      ->transform(CLI::CheckedTransformer(conventions, CLI::ignore_case))
+      ->default_str("opengl");
+  std::map<std::string, Channel> channels{
+      {"luma", Channel::Luma}, {"r", Channel::R}, {"g", Channel::G}, {"b", Channel::B}, {"a", Channel::A}};
+  cmd->add_option("--channel", o->channel, "How a colour image becomes heights: luma (Rec. 709), r, g, b or a")
+      ->transform(CLI::CheckedTransformer(channels, CLI::ignore_case))
+      ->default_str("luma");
+  cmd->add_option("--bits", o->bits, "8 or 16 bits per channel for PNG/TIFF output (default: 16 when the input has "
+                                     "more than 8 bits, else 8); .exr output is always 32-bit float")
+      ->check(CLI::IsMember({8, 16}));
+  cmd->add_flag("--cpu", o->cpu, "Run the plain C++ reference of the same arithmetic instead of the GPU");
+  addDeviceOptions(*cmd, o->device);
+  return [o, cmd] {
+    if (cmd->parsed()) runNormals(*o);
+  };
+}
+
+} // namespace vkdemo

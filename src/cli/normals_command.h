@@ -1,0 +1,36 @@
+// `vkdemo normals`: options and the job, shared by the command and its benchmark.
+#pragma once
+#include "core/heightfield.h"
+#include "core/image_io.h"
+#include "cli/session.h"
+
+#include <optional>
+#include <string>
+
+namespace vkdemo {
+
+struct NormalsOptions {
+  std::string input, output;
+  std::optional<float> strength;
+  std::optional<GradientFilter> filter;
+  Wrap wrap = Wrap::Repeat;
+  Convention convention = Convention::OpenGL;
+  Channel channel = Channel::Luma;
+  std::optional<int> bits;
+  bool cpu = false;
+  DeviceOptions device;
+};
+
+// Defaults that depend on the input (SPEC.md §2 and the README explain the choice).
+constexpr float kDefaultStrength = 8.0f;
+GradientFilter defaultFilter(int sourceBits);
+
+struct NormalsTimes {
+  double decodeMs = 0, uploadMs = 0, kernelMs = 0, computeWallMs = 0, encodeMs = 0, totalMs = 0;
+  int bands = 0;
+};
+
+// Reads, computes (GPU or CPU), writes. Returns where the time went.
+NormalsTimes runNormals(const NormalsOptions& options, bool quiet = false);
+
+} // namespace vkdemo

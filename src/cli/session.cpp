@@ -1,0 +1,36 @@
+#include "cli/session.h"
+
+#include <stdexcept>
+#include <string>
+
+namespace vkdemo {
+
+void addDeviceOptions(CLI::App& app, DeviceOptions& options) {
+  app.add_flag("--validate", options.validate,
+               "Enable VK_LAYER_KHRONOS_validation (with synchronisation validation); any error fails the run. "
+               "Also on when VKDEMO_VALIDATE=1.");
+  app.add_option("--device", options.device, "Vulkan device index from 'vkdemo devices' (default: prefer a discrete GPU)")
+      ->check(CLI::NonNegativeNumber);
+}
+
+GpuSession::GpuSession(const DeviceOptions& options, bool wantTessellation) {
+  ContextOptions o;
+  o.validate = options.validate;
+  o.deviceIndex = options.device;
+  o.wantTessellation = wantTessellation;
+  try {
+    createContext(ctx_, o);
+  } catch (...) {
+    destroyContext(ctx_);
+    throw;
+  }
+}
+
+GpuSession::~GpuSession() { destroyContext(ctx_); }
+
+void GpuSession::checkValidation() const {
+  if (int n = ctx_.validationErrors.load(); n > 0)
+    throw std::runtime_error("the validation layer reported " + std::to_string(n) + " error(s) (printed above)");
+}
+
+} // namespace vkdemo

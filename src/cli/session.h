@@ -1,0 +1,31 @@
+// What every command that touches the GPU shares: the device options, the context, and the
+// rule that a run with validation on fails when the layer reported an error.
+#pragma once
+#include "gpu/context.h"
+
+#include <CLI/CLI.hpp>
+
+namespace vkdemo {
+
+struct DeviceOptions {
+  bool validate = false;
+  int device = -1;
+};
+
+void addDeviceOptions(CLI::App& app, DeviceOptions& options);
+
+class GpuSession {
+public:
+  explicit GpuSession(const DeviceOptions& options, bool wantTessellation = true);
+  ~GpuSession();
+  GpuSession(const GpuSession&) = delete;
+  GpuSession& operator=(const GpuSession&) = delete;
+  Context& ctx() { return ctx_; }
+  // Throws when the validation layer reported errors since the session began.
+  void checkValidation() const;
+
+private:
+  Context ctx_;
+};
+
+} // namespace vkdemo

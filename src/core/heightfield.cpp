@@ -1,0 +1,135 @@
+#include "core/heightfield.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace vkdemo {
+
+const char* toString(GradientFilter f) {
+  switch (f) {
+  case GradientFilter::Central: return "central";
+  case GradientFilter::Central4: return "central4";
+  case GradientFilter::Sobel: return "sobel";
+  case GradientFilter::Scharr: return "scharr";
+  }
+  return "?";
+}
+
+const char* toString(Wrap w) {
+  switch (w) {
+  case Wrap::Repeat: return "repeat";
+  case Wrap::Clamp: return "clamp";
+  case Wrap::Mirror: return "mirror";
+  }
+  return "?";
+}
+
+size_t bytesPerTexel(Encoding e) {
+  switch (e) {
+  case Encoding::Unorm8: return 4;
+  case Encoding::Unorm16: return 8;
+  case Encoding::Float32: return 16;
+  }
+  return 0;
+}
+
+int wrapIndex(int i, int n, Wrap wrap) {
+  switch (wrap) {
+  case Wrap::Repeat: return ((i % n) + n) % n;
+  case Wrap::Clamp: return i < 0 ? 0 : (i >= n ? n - 1 : i);
+  case Wrap::Mirror: {
+    int period = 2 * n;
+    int m = ((i % period) + period) % period;
+    return m < n ? m : period - 1 - m;
+  }
+  }
+  return 0;
+}
+
+glm::vec2 gradientAt(const HeightField& f, int x, int y, GradientFilter filter, Wrap wrap) {
+  auto h = [&](int dx, int dy) {
+    return f.at(wrapIndex(x + dx, f.width, wrap), wrapIndex(y + dy, f.height, wrap));
+  };
+  float gx = 0, gRow = 0; // gRow: derivative down the rows; "up the image" is its negative
+  switch (filter) {
+  case GradientFilter::Central:
+    gx = (h(1, 0) - h(-1, 0)) * 0.5f;
+    gRow = (h(0, 1) - h(0, -1)) * 0.5f;
+    break;
+  case GradientFilter::Central4:
+    gx = (h(-2, 0) - 8.0f * h(-1, 0) + 8.0f * h(1, 0) - h(2, 0)) * (1.0f / 12.0f);
+    gRow = (h(0, -2) - 8.0f * h(0, -1) + 8.0f * h(0, 1) - h(0, 2)) * (1.0f / 12.0f);
+    break;
+  case GradientFilter::Sobel:
+  case GradientFilter::Scharr: {
+    // Smoothing weights across the derivative: (1 2 1)/4 for Sobel, (3 10 3)/16 for Scharr;
+    // times the central difference /2 gives unit gain.
+    float side = filter == GradientFilter::Sobel ? 1.0f : 3.0f;
+    float mid = filter == GradientFilter::Sobel ? 2.0f : 10.0f;
+    float norm = 1.0f / (2.0f * (2.0f * side + mid));
+    gx = (side * (h(1, -1) - h(-1, -1)) + mid * (h(1, 0) - h(-1, 0)) + side * (h(1, 1) - h(-1, 1))) * norm;
+    gRow = (side * (h(-1, 1) - h(-1, -1)) + mid * (h(0, 1) - h(0, -1)) + side * (h(1, 1) - h(1, -1))) * norm;
+    break;
+  }
+  }
+  return {gx, -gRow};
+}
+
+glm::vec3 normalAt(const HeightField& field, int x, int y, const NormalMapSettings& s) {
+  glm::vec2 g = gradientAt(field, x, y, s.filter, s.wrap);
+  glm::vec3 n = glm::normalize(glm::vec3(-s.strength * g.x, -s.strength * g.y, 1.0f));
+  if (s.convention == Convention::DirectX) n.y = -n.y;
+  return n;
+}
+
+// floor(x + 0.5) rather than std::round: the shader does the same, so ties agree bit for bit.
+static uint32_t quantize(float c, float maxValue) {
+  float v = std::floor(std::clamp(c, 0.0f, 1.0f) * maxValue + 0.5f);
+  return static_cast<uint32_t>(v);
+}
+
+uint32_t encodeUnorm8(glm::vec3 n) {
+  glm::vec3 c = 0.5f * n + 0.5f;
+  return quantize(c.x, 255.0f) | (quantize(c.y, 255.0f) << 8) | (quantize(c.z, 255.0f) << 16) | (255u << 24);
+}
+
+void encodeUnorm16(glm::vec3 n, uint16_t out[4]) {
+  glm::vec3 c = 0.5f * n + 0.5f;
+  out[0] = static_cast<uint16_t>(quantize(c.x, 65535.0f));
+  out[1] = static_cast<uint16_t>(quantize(c.y, 65535.0f));
+  out[2] = static_cast<uint16_t>(quantize(c.z, 65535.0f));
+  out[3] = 65535;
+}
+
+glm::vec3 decodeNormal(glm::vec3 c) { return glm::normalize(2.0f * c - 1.0f); }
+
+void normalMapCpu(const HeightField& field, const NormalMapSettings& settings, Encoding encoding, void* out,
+                  int row0, int row1) {
+  if (row1 < 0) row1 = field.height;
+  const size_t stride = bytesPerTexel(encoding);
+  tbb::parallel_for(row0, row1, [&](int y) {
+    auto* row = static_cast<uint8_t*>(out) + size_t(y - row0) * field.width * stride;
+    for (int x = 0; x < field.width; ++x) {
+      glm::vec3 n = normalAt(field, x, y, settings);
+      uint8_t* texel = row + size_t(x) * stride;
+      switch (encoding) {
+      case Encoding::Unorm8: {
+        uint32_t packed = encodeUnorm8(n);
+        std::memcpy(texel, &packed, 4);
+        break;
+      }
+      case Encoding::Unorm16: encodeUnorm16(n, reinterpret_cast<uint16_t*>(texel)); break;
+      case Encoding::Float32: {
+        float c[4] = {0.5f * n.x + 0.5f, 0.5f * n.y + 0.5f, 0.5f * n.z + 0.5f, 1.0f};
+        std::memcpy(texel, c, 16);
+        break;
+      }
+      }
+    }
+  });
+}
+
+} // namespace vkdemo

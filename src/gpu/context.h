@@ -1,0 +1,55 @@
+// Vulkan instance, physical device choice, logical device and queue.
+#pragma once
+#include "gpu/vk_check.h"
+
+#include <atomic>
+#include <string>
+#include <vector>
+
+namespace vkdemo {
+
+struct ContextOptions {
+  bool validate = false;       // VK_LAYER_KHRONOS_validation (+ synchronisation validation)
+  int deviceIndex = -1;        // -1: prefer a discrete GPU, then integrated, then CPU
+  bool wantTessellation = true;
+};
+
+struct DeviceInfo {
+  int index;
+  std::string name;
+  std::string type;       // "discrete GPU", "CPU", ...
+  std::string driverName; // from VkPhysicalDeviceDriverProperties
+  std::string driverInfo;
+  std::string apiVersion;
+  bool vulkan13;
+};
+
+struct Context {
+  VkInstance instance = VK_NULL_HANDLE;
+  VkDebugUtilsMessengerEXT messenger = VK_NULL_HANDLE;
+  VkPhysicalDevice physicalDevice = VK_NULL_HANDLE;
+  VkDevice device = VK_NULL_HANDLE;
+  VkQueue queue = VK_NULL_HANDLE;
+  uint32_t queueFamily = 0;
+  VkCommandPool commandPool = VK_NULL_HANDLE;
+  VkPhysicalDeviceProperties properties{};
+  VkPhysicalDeviceMemoryProperties memoryProperties{};
+  bool tessellation = false;        // tessellationShader feature enabled
+  bool samplerAnisotropy = false;
+  bool timestamps = false;          // queue family supports timestamps
+  std::string deviceName;
+  // Counted by the debug messenger; a run with validation that saw errors fails.
+  std::atomic<int> validationErrors{0};
+  std::atomic<int> validationWarnings{0};
+};
+
+// Throws std::runtime_error with a message that says what to do (no device, bad --device ...).
+void createContext(Context& ctx, const ContextOptions& options);
+void destroyContext(Context& ctx);
+
+std::vector<DeviceInfo> listDevices();
+
+// Validation is on when asked for, or when VKDEMO_VALIDATE=1 is in the environment (tests set it).
+bool validationRequestedByEnvironment();
+
+} // namespace vkdemo

@@ -1,0 +1,210 @@
+#include "gpu/normalmap_pass.h"
+
+#include "shared.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+
+namespace vkdemo {
+namespace {
+
+int filterId(GradientFilter f) {
+  switch (f) {
+  case GradientFilter::Central: return FILTER_CENTRAL;
+  case GradientFilter::Central4: return FILTER_CENTRAL4;
+  case GradientFilter::Sobel: return FILTER_SOBEL;
+  case GradientFilter::Scharr: return FILTER_SCHARR;
+  }
+  return 0;
+}
+
+int wrapId(Wrap w) {
+  switch (w) {
+  case Wrap::Repeat: return WRAP_REPEAT;
+  case Wrap::Clamp: return WRAP_CLAMP;
+  case Wrap::Mirror: return WRAP_MIRROR;
+  }
+  return 0;
+}
+
+int outputId(Encoding e) {
+  switch (e) {
+  case Encoding::Unorm8: return OUTPUT_RGBA8;
+  case Encoding::Unorm16: return OUTPUT_RGBA16;
+  case Encoding::Float32: return OUTPUT_RGBA32F;
+  }
+  return 0;
+}
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+} // namespace
+
+void createNormalMapPass(const Context& ctx, NormalMapPass& pass) {
+  pass.module = loadShader(ctx, "normalmap.comp");
+  VkDescriptorSetLayoutBinding bindings[2] = {
+      {NORMALMAP_BINDING_HEIGHTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
+      {NORMALMAP_BINDING_NORMALS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
+  };
+  VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  setInfo.bindingCount = 2;
+  setInfo.pBindings = bindings;
+  VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &setInfo, nullptr, &pass.setLayout));
+  VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(shader::NormalMapParams)};
+  VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  layoutInfo.setLayoutCount = 1;
+  layoutInfo.pSetLayouts = &pass.setLayout;
+  layoutInfo.pushConstantRangeCount = 1;
+  layoutInfo.pPushConstantRanges = &push;
+  VK_CHECK(vkCreatePipelineLayout(ctx.device, &layoutInfo, nullptr, &pass.layout));
+  VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 16};
+  VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  poolInfo.flags = VK_DESCRIPTOR_POOL_CREATE_FREE_DESCRIPTOR_SET_BIT;
+  poolInfo.maxSets = 8;
+  poolInfo.poolSizeCount = 1;
+  poolInfo.pPoolSizes = &size;
+  VK_CHECK(vkCreateDescriptorPool(ctx.device, &poolInfo, nullptr, &pass.pool));
+}
+
+void destroyNormalMapPass(const Context& ctx, NormalMapPass& pass) {
+  for (auto& [key, pipeline] : pass.pipelines) vkDestroyPipeline(ctx.device, pipeline, nullptr);
+  vkDestroyDescriptorPool(ctx.device, pass.pool, nullptr);
+  vkDestroyPipelineLayout(ctx.device, pass.layout, nullptr);
+  vkDestroyDescriptorSetLayout(ctx.device, pass.setLayout, nullptr);
+  vkDestroyShaderModule(ctx.device, pass.module, nullptr);
+  pass = {};
+}
+
+VkPipeline normalMapPipeline(const Context& ctx, NormalMapPass& pass, GradientFilter filter, Wrap wrap,
+                             Encoding encoding) {
+  auto key = std::make_tuple(filter, wrap, encoding);
+  if (auto it = pass.pipelines.find(key); it != pass.pipelines.end()) return it->second;
+  int32_t constants[3] = {filterId(filter), wrapId(wrap), outputId(encoding)};
+  VkSpecializationMapEntry entries[3] = {{0, 0, 4}, {1, 4, 4}, {2, 8, 4}};
+  VkSpecializationInfo spec{3, entries, sizeof(constants), constants};
+  VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+  info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+  info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+  info.stage.module = pass.module;
+  info.stage.pName = "main";
+  info.stage.pSpecializationInfo = &spec;
+  info.layout = pass.layout;
+  VkPipeline pipeline;
+  VK_CHECK(vkCreateComputePipelines(ctx.device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline));
+  pass.pipelines[key] = pipeline;
+  return pipeline;
+}
+
+VkDescriptorSet allocateNormalMapSet(const Context& ctx, NormalMapPass& pass, const Buffer& heights,
+                                     const Buffer& normals) {
+  VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  alloc.descriptorPool = pass.pool;
+  alloc.descriptorSetCount = 1;
+  alloc.pSetLayouts = &pass.setLayout;
+  VkDescriptorSet set;
+  VK_CHECK(vkAllocateDescriptorSets(ctx.device, &alloc, &set));
+  VkDescriptorBufferInfo infos[2] = {{heights.buffer, 0, VK_WHOLE_SIZE}, {normals.buffer, 0, VK_WHOLE_SIZE}};
+  VkWriteDescriptorSet writes[2]{};
+  for (int i = 0; i < 2; ++i) {
+    writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    writes[i].dstSet = set;
+    writes[i].dstBinding = i == 0 ? NORMALMAP_BINDING_HEIGHTS : NORMALMAP_BINDING_NORMALS;
+    writes[i].descriptorCount = 1;
+    writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    writes[i].pBufferInfo = &infos[i];
+  }
+  vkUpdateDescriptorSets(ctx.device, 2, writes, 0, nullptr);
+  return set;
+}
+
+void recordNormalMap(VkCommandBuffer cmd, const Context& ctx, NormalMapPass& pass, VkDescriptorSet set,
+                     uint32_t width, uint32_t rows, const NormalMapSettings& settings, Encoding encoding) {
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE,
+                    normalMapPipeline(ctx, pass, settings.filter, settings.wrap, encoding));
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pass.layout, 0, 1, &set, 0, nullptr);
+  shader::NormalMapParams params{width, rows, settings.strength,
+                                 settings.convention == Convention::DirectX ? -1.0f : 1.0f};
+  vkCmdPushConstants(cmd, pass.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(params), &params);
+  vkCmdDispatch(cmd, (width + NORMALMAP_GROUP_X - 1) / NORMALMAP_GROUP_X, (rows + NORMALMAP_ROWS - 1) / NORMALMAP_ROWS, 1);
+}
+
+void fillHeightBand(const HeightField& field, int row0, int row1, Wrap wrap, float* dst) {
+  for (int y = row0 - NORMALMAP_HALO; y < row1 + NORMALMAP_HALO; ++y) {
+    int src = wrapIndex(y, field.height, wrap);
+    std::memcpy(dst, field.h.data() + size_t(src) * field.width, size_t(field.width) * sizeof(float));
+    dst += field.width;
+  }
+}
+
+NormalMapStats computeNormalMapGpu(const Context& ctx, NormalMapPass& pass, const HeightField& field,
+                                   const NormalMapSettings& settings, Encoding encoding,
+                                   const std::function<void(int, int, const void*)>& sink, size_t maxBandBytes) {
+  const size_t limit = std::min<size_t>(maxBandBytes ? maxBandBytes : size_t(128) << 20,
+                                        ctx.properties.limits.maxStorageBufferRange);
+  const size_t outRowBytes = size_t(field.width) * bytesPerTexel(encoding);
+  const size_t inRowBytes = size_t(field.width) * sizeof(float);
+  if (outRowBytes > limit || inRowBytes * (1 + 2 * NORMALMAP_HALO) > limit)
+    throw std::runtime_error("image is " + std::to_string(field.width) +
+                             " texels wide: one row exceeds the device's storage buffer limit");
+  // Rows a band can hold: the output band and the input band with its halo must each fit.
+  size_t bandRows = std::min(limit / outRowBytes, limit / inRowBytes - 2 * NORMALMAP_HALO);
+  bandRows = std::min<size_t>(bandRows, field.height);
+  bandRows = std::min<size_t>(bandRows, size_t(ctx.properties.limits.maxComputeWorkGroupCount[1]) * NORMALMAP_ROWS);
+
+  Buffer heights, normals;
+  createBuffer(ctx, heights, (bandRows + 2 * NORMALMAP_HALO) * inRowBytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+               MemoryUse::Upload);
+  createBuffer(ctx, normals, bandRows * outRowBytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::Readback);
+  GpuTimer timer;
+  createGpuTimer(ctx, timer, 1);
+  NormalMapStats stats;
+  try {
+    VkDescriptorSet set = allocateNormalMapSet(ctx, pass, heights, normals);
+    for (int row0 = 0; row0 < field.height; row0 += int(bandRows)) {
+      int row1 = std::min(field.height, row0 + int(bandRows));
+      auto t0 = std::chrono::steady_clock::now();
+      fillHeightBand(field, row0, row1, settings.wrap, static_cast<float*>(heights.mapped));
+      flushBuffer(ctx, heights);
+      stats.uploadMs += msSince(t0);
+
+      VkCommandBuffer cmd = beginOneShot(ctx);
+      resetGpuTimer(cmd, timer);
+      uint32_t t = timePassBegin(cmd, timer);
+      recordNormalMap(cmd, ctx, pass, set, field.width, row1 - row0, settings, encoding);
+      timePassEnd(cmd, timer, t);
+      // Make the shader's writes visible to the host's reads of the mapped buffer.
+      VkMemoryBarrier2 barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+      barrier.srcStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
+      barrier.srcAccessMask = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
+      barrier.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
+      barrier.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
+      VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+      dep.memoryBarrierCount = 1;
+      dep.pMemoryBarriers = &barrier;
+      vkCmdPipelineBarrier2(cmd, &dep);
+      submitAndWait(ctx, cmd);
+      stats.kernelMs += readGpuTimes(ctx, timer)[0];
+
+      t0 = std::chrono::steady_clock::now();
+      invalidateBuffer(ctx, normals);
+      sink(row0, row1, normals.mapped);
+      stats.downloadMs += msSince(t0);
+      stats.bands++;
+    }
+    vkFreeDescriptorSets(ctx.device, pass.pool, 1, &set);
+  } catch (...) {
+    destroyGpuTimer(ctx, timer);
+    destroyBuffer(ctx, normals);
+    destroyBuffer(ctx, heights);
+    throw;
+  }
+  destroyGpuTimer(ctx, timer);
+  destroyBuffer(ctx, normals);
+  destroyBuffer(ctx, heights);
+  return stats;
+}
+
+} // namespace vkdemo

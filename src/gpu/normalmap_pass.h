@@ -1,0 +1,53 @@
+// The compute pass that turns a height field into an encoded normal map (normalmap.comp.glsl).
+#pragma once
+#include "core/heightfield.h"
+#include "gpu/resources.h"
+
+#include <functional>
+#include <map>
+#include <tuple>
+
+namespace vkdemo {
+
+struct NormalMapPass {
+  VkShaderModule module = VK_NULL_HANDLE;
+  VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
+  VkPipelineLayout layout = VK_NULL_HANDLE;
+  VkDescriptorPool pool = VK_NULL_HANDLE;
+  // One pipeline per (filter, wrap, encoding), created on first use.
+  std::map<std::tuple<GradientFilter, Wrap, Encoding>, VkPipeline> pipelines;
+};
+
+void createNormalMapPass(const Context& ctx, NormalMapPass& pass);
+void destroyNormalMapPass(const Context& ctx, NormalMapPass& pass);
+
+VkPipeline normalMapPipeline(const Context& ctx, NormalMapPass& pass, GradientFilter filter, Wrap wrap,
+                             Encoding encoding);
+VkDescriptorSet allocateNormalMapSet(const Context& ctx, NormalMapPass& pass, const Buffer& heights,
+                                     const Buffer& normals);
+
+// Records one dispatch over a band of `rows` output rows. `heights` holds rows + 2·NORMALMAP_HALO
+// rows (fillHeightBand); `normals` receives rows·width texels in `encoding`'s layout.
+void recordNormalMap(VkCommandBuffer cmd, const Context& ctx, NormalMapPass& pass, VkDescriptorSet set,
+                     uint32_t width, uint32_t rows, const NormalMapSettings& settings, Encoding encoding);
+
+// Copies rows [row0 − HALO, row1 + HALO) of the field into `dst`, resolving edges with `wrap`.
+void fillHeightBand(const HeightField& field, int row0, int row1, Wrap wrap, float* dst);
+
+struct NormalMapStats {
+  double kernelMs = 0;   // GPU time of the dispatches (timestamp queries), all bands
+  double uploadMs = 0;   // host: filling the height bands
+  double downloadMs = 0; // host: time in the sink (reading back / encoding the band)
+  int bands = 0;
+};
+
+// Whole image, band by band so that any size fits the device's buffer limits: each band is
+// computed and handed to `sink(row0, row1, texels)` before the next starts; memory stays at
+// the field plus two band buffers. `maxBandBytes` (0: the device limit, at most 128 MiB)
+// bounds each band buffer; tests lower it to exercise banding.
+NormalMapStats computeNormalMapGpu(const Context& ctx, NormalMapPass& pass, const HeightField& field,
+                                   const NormalMapSettings& settings, Encoding encoding,
+                                   const std::function<void(int, int, const void*)>& sink,
+                                   size_t maxBandBytes = 0);
+
+} // namespace vkdemo

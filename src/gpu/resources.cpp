@@ -1,0 +1,228 @@
+#include "gpu/resources.h"
+
+#include "gpu/embedded_shaders.h"
+
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+namespace vkdemo {
+namespace {
+
+uint32_t findMemoryType(const Context& ctx, uint32_t typeBits, VkMemoryPropertyFlags required,
+                        VkMemoryPropertyFlags preferred) {
+  const auto& mp = ctx.memoryProperties;
+  for (VkMemoryPropertyFlags want : {required | preferred, required}) {
+    for (uint32_t i = 0; i < mp.memoryTypeCount; ++i)
+      if ((typeBits & (1u << i)) && (mp.memoryTypes[i].propertyFlags & want) == want) return i;
+  }
+  throw std::runtime_error("no Vulkan memory type with the needed properties");
+}
+
+VkDeviceMemory allocate(const Context& ctx, VkMemoryRequirements req, VkMemoryPropertyFlags required,
+                        VkMemoryPropertyFlags preferred) {
+  VkMemoryAllocateInfo info{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+  info.allocationSize = req.size;
+  info.memoryTypeIndex = findMemoryType(ctx, req.memoryTypeBits, required, preferred);
+  VkDeviceMemory memory;
+  VK_CHECK(vkAllocateMemory(ctx.device, &info, nullptr, &memory));
+  return memory;
+}
+
+} // namespace
+
+void createBuffer(const Context& ctx, Buffer& buffer, VkDeviceSize size, VkBufferUsageFlags usage, MemoryUse use) {
+  VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+  info.size = size;
+  info.usage = usage;
+  VK_CHECK(vkCreateBuffer(ctx.device, &info, nullptr, &buffer.buffer));
+  VkMemoryRequirements req;
+  vkGetBufferMemoryRequirements(ctx.device, buffer.buffer, &req);
+  VkMemoryPropertyFlags required = 0, preferred = 0;
+  switch (use) {
+  case MemoryUse::DeviceOnly: preferred = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT; break;
+  case MemoryUse::Upload:
+    required = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT;
+    preferred = VK_MEMORY_PROPERTY_HOST_COHERENT_BIT | VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
+    break;
+  case MemoryUse::Readback:
+    required = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT;
+    preferred = VK_MEMORY_PROPERTY_HOST_CACHED_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+    break;
+  }
+  buffer.memory = allocate(ctx, req, required, preferred);
+  buffer.size = size;
+  VK_CHECK(vkBindBufferMemory(ctx.device, buffer.buffer, buffer.memory, 0));
+  if (use != MemoryUse::DeviceOnly) VK_CHECK(vkMapMemory(ctx.device, buffer.memory, 0, VK_WHOLE_SIZE, 0, &buffer.mapped));
+}
+
+void destroyBuffer(const Context& ctx, Buffer& buffer) {
+  if (buffer.mapped) vkUnmapMemory(ctx.device, buffer.memory);
+  vkDestroyBuffer(ctx.device, buffer.buffer, nullptr);
+  vkFreeMemory(ctx.device, buffer.memory, nullptr);
+  buffer = {};
+}
+
+void flushBuffer(const Context& ctx, const Buffer& buffer) {
+  VkMappedMemoryRange range{VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE};
+  range.memory = buffer.memory;
+  range.size = VK_WHOLE_SIZE;
+  VK_CHECK(vkFlushMappedMemoryRanges(ctx.device, 1, &range));
+}
+
+void invalidateBuffer(const Context& ctx, const Buffer& buffer) {
+  VkMappedMemoryRange range{VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE};
+  range.memory = buffer.memory;
+  range.size = VK_WHOLE_SIZE;
+  VK_CHECK(vkInvalidateMappedMemoryRanges(ctx.device, 1, &range));
+}
+
+uint32_t mipLevelsFor(uint32_t width, uint32_t height) {
+  uint32_t levels = 1;
+  for (uint32_t s = width > height ? width : height; s > 1; s >>= 1) ++levels;
+  return levels;
+}
+
+void createImage(const Context& ctx, Image& image, uint32_t width, uint32_t height, VkFormat format,
+                 VkImageUsageFlags usage, uint32_t mipLevels) {
+  VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+  info.imageType = VK_IMAGE_TYPE_2D;
+  info.format = format;
+  info.extent = {width, height, 1};
+  info.mipLevels = mipLevels;
+  info.arrayLayers = 1;
+  info.samples = VK_SAMPLE_COUNT_1_BIT;
+  info.tiling = VK_IMAGE_TILING_OPTIMAL;
+  info.usage = usage;
+  info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  VK_CHECK(vkCreateImage(ctx.device, &info, nullptr, &image.image));
+  VkMemoryRequirements req;
+  vkGetImageMemoryRequirements(ctx.device, image.image, &req);
+  image.memory = allocate(ctx, req, 0, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+  VK_CHECK(vkBindImageMemory(ctx.device, image.image, image.memory, 0));
+  bool depth = format == VK_FORMAT_D32_SFLOAT || format == VK_FORMAT_D24_UNORM_S8_UINT;
+  VkImageViewCreateInfo view{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+  view.image = image.image;
+  view.viewType = VK_IMAGE_VIEW_TYPE_2D;
+  view.format = format;
+  view.subresourceRange = {static_cast<VkImageAspectFlags>(depth ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT),
+                           0, mipLevels, 0, 1};
+  VK_CHECK(vkCreateImageView(ctx.device, &view, nullptr, &image.view));
+  image.format = format;
+  image.width = width;
+  image.height = height;
+  image.mipLevels = mipLevels;
+}
+
+void destroyImage(const Context& ctx, Image& image) {
+  vkDestroyImageView(ctx.device, image.view, nullptr);
+  vkDestroyImage(ctx.device, image.image, nullptr);
+  vkFreeMemory(ctx.device, image.memory, nullptr);
+  image = {};
+}
+
+void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
+                  VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess, VkPipelineStageFlags2 dstStage,
+                  VkAccessFlags2 dstAccess, uint32_t baseMip, uint32_t mipCount) {
+  VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
+  b.srcStageMask = srcStage;
+  b.srcAccessMask = srcAccess;
+  b.dstStageMask = dstStage;
+  b.dstAccessMask = dstAccess;
+  b.oldLayout = from;
+  b.newLayout = to;
+  b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+  b.image = image;
+  b.subresourceRange = {aspect, baseMip, mipCount, 0, 1};
+  VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+  dep.imageMemoryBarrierCount = 1;
+  dep.pImageMemoryBarriers = &b;
+  vkCmdPipelineBarrier2(cmd, &dep);
+}
+
+VkCommandBuffer beginOneShot(const Context& ctx) {
+  VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+  alloc.commandPool = ctx.commandPool;
+  alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  alloc.commandBufferCount = 1;
+  VkCommandBuffer cmd;
+  VK_CHECK(vkAllocateCommandBuffers(ctx.device, &alloc, &cmd));
+  VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  VK_CHECK(vkBeginCommandBuffer(cmd, &begin));
+  return cmd;
+}
+
+void submitAndWait(const Context& ctx, VkCommandBuffer cmd) {
+  VK_CHECK(vkEndCommandBuffer(cmd));
+  VkFenceCreateInfo fenceInfo{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  VkFence fence;
+  VK_CHECK(vkCreateFence(ctx.device, &fenceInfo, nullptr, &fence));
+  VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  submit.commandBufferCount = 1;
+  submit.pCommandBuffers = &cmd;
+  VkResult r = vkQueueSubmit(ctx.queue, 1, &submit, fence);
+  if (r >= 0) r = vkWaitForFences(ctx.device, 1, &fence, VK_TRUE, UINT64_MAX);
+  vkDestroyFence(ctx.device, fence, nullptr);
+  vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &cmd);
+  VK_CHECK(r);
+}
+
+void createGpuTimer(const Context& ctx, GpuTimer& timer, uint32_t maxPasses) {
+  timer.enabled = ctx.timestamps;
+  timer.capacity = maxPasses;
+  timer.periodNs = ctx.properties.limits.timestampPeriod;
+  if (!timer.enabled) return;
+  VkQueryPoolCreateInfo info{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+  info.queryType = VK_QUERY_TYPE_TIMESTAMP;
+  info.queryCount = 2 * maxPasses;
+  VK_CHECK(vkCreateQueryPool(ctx.device, &info, nullptr, &timer.pool));
+}
+
+void destroyGpuTimer(const Context& ctx, GpuTimer& timer) {
+  if (timer.pool) vkDestroyQueryPool(ctx.device, timer.pool, nullptr);
+  timer = {};
+}
+
+void resetGpuTimer(VkCommandBuffer cmd, GpuTimer& timer) {
+  timer.used = 0;
+  if (timer.enabled) vkCmdResetQueryPool(cmd, timer.pool, 0, 2 * timer.capacity);
+}
+
+uint32_t timePassBegin(VkCommandBuffer cmd, GpuTimer& timer) {
+  if (timer.used >= timer.capacity) throw std::logic_error("GpuTimer: more passes than its capacity");
+  uint32_t pass = timer.used++;
+  if (timer.enabled) vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_NONE, timer.pool, 2 * pass);
+  return pass;
+}
+
+void timePassEnd(VkCommandBuffer cmd, GpuTimer& timer, uint32_t pass) {
+  if (timer.enabled) vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, timer.pool, 2 * pass + 1);
+}
+
+std::vector<double> readGpuTimes(const Context& ctx, const GpuTimer& timer) {
+  std::vector<double> ms(timer.used, 0.0);
+  if (!timer.enabled || timer.used == 0) return ms;
+  std::vector<uint64_t> ticks(2 * timer.used);
+  VK_CHECK(vkGetQueryPoolResults(ctx.device, timer.pool, 0, 2 * timer.used, ticks.size() * sizeof(uint64_t),
+                                 ticks.data(), sizeof(uint64_t), VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+  for (uint32_t i = 0; i < timer.used; ++i)
+    ms[i] = double(ticks[2 * i + 1] - ticks[2 * i]) * timer.periodNs * 1e-6;
+  return ms;
+}
+
+VkShaderModule loadShader(const Context& ctx, const char* name) {
+  for (const auto& s : embeddedShaders()) {
+    if (std::strcmp(s.name, name) == 0) {
+      VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+      info.codeSize = s.wordCount * sizeof(uint32_t);
+      info.pCode = s.words;
+      VkShaderModule module;
+      VK_CHECK(vkCreateShaderModule(ctx.device, &info, nullptr, &module));
+      return module;
+    }
+  }
+  throw std::logic_error(std::string("shader not embedded: ") + name);
+}
+
+} // namespace vkdemo

@@ -1,0 +1,68 @@
+// Buffers and images as plain structs with matching create/destroy functions.
+#pragma once
+#include "gpu/context.h"
+
+namespace vkdemo {
+
+enum class MemoryUse {
+  DeviceOnly, // device-local; filled by transfers
+  Upload,     // host-visible, written by the CPU (device-local too where the device has such memory)
+  Readback,   // host-visible and cached, read by the CPU
+};
+
+struct Buffer {
+  VkBuffer buffer = VK_NULL_HANDLE;
+  VkDeviceMemory memory = VK_NULL_HANDLE;
+  VkDeviceSize size = 0;
+  void* mapped = nullptr; // persistently mapped for Upload / Readback
+};
+
+void createBuffer(const Context& ctx, Buffer& buffer, VkDeviceSize size, VkBufferUsageFlags usage, MemoryUse use);
+void destroyBuffer(const Context& ctx, Buffer& buffer);
+// Host writes to / reads from mapped memory: needed on non-coherent memory, harmless on coherent.
+void flushBuffer(const Context& ctx, const Buffer& buffer);
+void invalidateBuffer(const Context& ctx, const Buffer& buffer);
+
+struct Image {
+  VkImage image = VK_NULL_HANDLE;
+  VkImageView view = VK_NULL_HANDLE;
+  VkDeviceMemory memory = VK_NULL_HANDLE;
+  VkFormat format = VK_FORMAT_UNDEFINED;
+  uint32_t width = 0, height = 0, mipLevels = 1;
+};
+
+void createImage(const Context& ctx, Image& image, uint32_t width, uint32_t height, VkFormat format,
+                 VkImageUsageFlags usage, uint32_t mipLevels = 1);
+void destroyImage(const Context& ctx, Image& image);
+
+uint32_t mipLevelsFor(uint32_t width, uint32_t height);
+
+// Records an image layout transition with synchronization2 stage/access masks.
+void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
+                  VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess, VkPipelineStageFlags2 dstStage,
+                  VkAccessFlags2 dstAccess, uint32_t baseMip = 0, uint32_t mipCount = VK_REMAINING_MIP_LEVELS);
+
+// A command buffer recorded and submitted once, then waited for.
+VkCommandBuffer beginOneShot(const Context& ctx);
+void submitAndWait(const Context& ctx, VkCommandBuffer cmd);
+
+// Timestamp queries around named passes; times read back in milliseconds.
+struct GpuTimer {
+  VkQueryPool pool = VK_NULL_HANDLE;
+  uint32_t capacity = 0;
+  uint32_t used = 0;
+  double periodNs = 1.0;
+  bool enabled = false;
+};
+void createGpuTimer(const Context& ctx, GpuTimer& timer, uint32_t maxPasses);
+void destroyGpuTimer(const Context& ctx, GpuTimer& timer);
+void resetGpuTimer(VkCommandBuffer cmd, GpuTimer& timer);
+// Returns the pass index; call timePassEnd with it after the pass's commands.
+uint32_t timePassBegin(VkCommandBuffer cmd, GpuTimer& timer);
+void timePassEnd(VkCommandBuffer cmd, GpuTimer& timer, uint32_t pass);
+// Milliseconds of each pass begun since the last reset (after the submission completed).
+std::vector<double> readGpuTimes(const Context& ctx, const GpuTimer& timer);
+
+VkShaderModule loadShader(const Context& ctx, const char* name); // name: "normalmap.comp"
+
+} // namespace vkdemo
