@@ -1,0 +1,289 @@
+// computeTangents() against analytic frames (SPEC.md §4; uv follows glTF, t grows down).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <set>
+#include <string>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "core/tangents.h"
+
+using namespace vkdemo;
+
+namespace {
+
+constexpr float kEps = 1e-5f;
+
+// Angle between unit vectors; atan2 keeps precision near 0 where acos(dot) has none in float.
+float angle(glm::vec3 a, glm::vec3 b) { return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b)); }
+
+glm::vec3 T(const Vertex& v) { return glm::vec3(v.tangent); }
+glm::vec3 bitangent(const Vertex& v) { return v.tangent.w * glm::cross(v.normal, T(v)); }
+
+void expectVec(glm::vec3 got, glm::vec3 want, float tol, const std::string& what) {
+  EXPECT_LT(glm::length(got - want), tol) << what << ": got (" << got.x << ", " << got.y << ", " << got.z
+                                          << ") want (" << want.x << ", " << want.y << ", " << want.z << ")";
+}
+
+// Finite, unit, ⟂ normal (when the normal is usable), w exactly ±1.
+void expectWellFormed(const Mesh& m) {
+  for (size_t i = 0; i < m.vertices.size(); ++i) {
+    const Vertex& v = m.vertices[i];
+    for (int k = 0; k < 4; ++k) ASSERT_TRUE(std::isfinite(v.tangent[k])) << "vertex " << i;
+    EXPECT_NEAR(glm::length(T(v)), 1.0f, kEps) << "vertex " << i;
+    EXPECT_TRUE(v.tangent.w == 1.0f || v.tangent.w == -1.0f) << "vertex " << i;
+    if (glm::length(v.normal) > 0.5f) {
+      EXPECT_NEAR(glm::dot(T(v), glm::normalize(v.normal)), 0.0f, kEps) << "vertex " << i;
+    }
+  }
+}
+
+// An n×n grid over [0,1]² of a plane through `origin` spanned by X = axisX, Z = axisZ (normal
+// = cross(axisZ, axisX)), interior vertices jittered and diagonals alternating so corner
+// angles vary; uv from `uvOf(x, z)`.
+template <class UvOf>
+Mesh jitteredPlane(int n, glm::vec3 axisX, glm::vec3 axisZ, UvOf uvOf) {
+  Mesh m;
+  const glm::vec3 normal = glm::normalize(glm::cross(axisZ, axisX));
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      float x = float(i) / n, z = float(j) / n;
+      if (i > 0 && i < n && j > 0 && j < n) {
+        x += 0.3f / n * std::sin(float(7 * i + 3 * j));
+        z += 0.3f / n * std::cos(float(5 * i + 11 * j));
+      }
+      m.vertices.push_back({x * axisX + z * axisZ, normal, uvOf(x, z), glm::vec4(0)});
+    }
+  const auto at = [&](int i, int j) { return uint32_t(j * (n + 1) + i); };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      // Counter-clockwise around `normal` either way.
+      if ((i + j) % 2) m.indices.insert(m.indices.end(), {at(i, j), at(i, j + 1), at(i + 1, j), at(i + 1, j), at(i, j + 1), at(i + 1, j + 1)});
+      else m.indices.insert(m.indices.end(), {at(i, j), at(i, j + 1), at(i + 1, j + 1), at(i, j), at(i + 1, j + 1), at(i + 1, j)});
+    }
+  return m;
+}
+
+struct AffineCase {
+  const char* name;
+  glm::mat2 M; // (s, t) = M·(x, z) + offset; glm::mat2 is column-major
+  glm::vec2 offset;
+  float m;     // handedness worked out by hand
+};
+
+} // namespace
+
+// On a plane, (s, t) affine in (x, z) gives one exact (T, B) everywhere: T = ∂p/∂s and
+// B = −∂p/∂t from the inverse of M. Every vertex must reproduce it, whatever the corner angles.
+TEST(Tangents, PlaneWithAffineUvsMatchesAnalyticFrame) {
+  const float c = std::cos(0.5236f), s = std::sin(0.5236f);
+  const AffineCase cases[] = {
+      {"identity", glm::mat2(1, 0, 0, 1), {0, 0}, +1},
+      {"rotated 30deg scaled 2", 2.0f * glm::mat2(c, s, -s, c), {0.3f, -0.7f}, +1},
+      {"anisotropic", glm::mat2(3, 0, 0, 0.5f), {10, 20}, +1},
+      {"skewed", glm::mat2(1, 0, 0.7f, 1), {0, 0}, +1},
+      {"mirrored s", glm::mat2(-1, 0, 0, 1), {1, 0}, -1},
+      {"mirrored t", glm::mat2(1, 0, 0, -1), {0, 1}, -1},
+      {"rotated and mirrored", glm::mat2(c, s, s, -c), {0, 0}, -1},
+      {"skewed and mirrored", glm::mat2(0.5f, 0.2f, 1.5f, -0.8f), {100.25f, -3}, -1},
+  };
+  // The plane itself is tilted, so no axis is special.
+  const glm::mat3 R = glm::mat3(glm::rotate(glm::mat4(1), 0.7f, glm::normalize(glm::vec3(1, 2, 0.5f))));
+  const glm::vec3 ax = R * glm::vec3(1, 0, 0), az = R * glm::vec3(0, 0, 1), n = R * glm::vec3(0, 1, 0);
+  for (const AffineCase& k : cases) {
+    SCOPED_TRACE(k.name);
+    Mesh m = jitteredPlane(6, ax, az, [&](float x, float z) { return k.M * glm::vec2(x, z) + k.offset; });
+    const size_t count = m.vertices.size();
+    computeTangents(m);
+    ASSERT_EQ(m.vertices.size(), count) << "no split expected on a single-handed plane";
+    const glm::mat2 inv = glm::inverse(k.M);
+    const glm::vec3 tWant = inv[0][0] * ax + inv[0][1] * az;    // ∂p/∂s
+    const glm::vec3 bWant = -(inv[1][0] * ax + inv[1][1] * az); // −∂p/∂t
+    ASSERT_FLOAT_EQ(glm::sign(glm::dot(glm::cross(tWant, bWant), n)), k.m) << "hand-worked m disagrees with the formula";
+    expectWellFormed(m);
+    for (const Vertex& v : m.vertices) {
+      // 1e-4: float uvs such as 20 + 0.5z carry ~2e-5 relative error into the 2×2 inverse.
+      expectVec(T(v), glm::normalize(tWant), 1e-4f, "T'");
+      EXPECT_EQ(v.tangent.w, k.m);
+      // B' is B orthonormalised: same side of T' as B.
+      EXPECT_GT(glm::dot(bitangent(v), bWant), 0.0f);
+    }
+  }
+}
+
+// On a curved surface the per-vertex frame must still turn uv motion into world motion: per
+// face, +u moves along +T' and "up the image" (−t) along +B'. Conformal uvs so both are tested.
+TEST(Tangents, FrameReconstructsFaceUvDerivatives) {
+  for (float mirror : {1.0f, -1.0f}) {
+    SCOPED_TRACE(mirror > 0 ? "direct" : "mirrored");
+    Mesh m;
+    const int n = 32;
+    const auto surface = [](float x, float y) { return glm::vec3(x, y, 0.15f * std::sin(3 * x) * std::cos(2 * y)); };
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i) {
+        const float x = float(i) / n, y = float(j) / n;
+        const glm::vec3 dx = (surface(x + 1e-3f, y) - surface(x - 1e-3f, y));
+        const glm::vec3 dy = (surface(x, y + 1e-3f) - surface(x, y - 1e-3f));
+        // uv rotated by 0.4 rad, scaled 3, mirrored in s on the second pass.
+        const float a = 0.4f;
+        const glm::vec2 uv(mirror * 3 * (std::cos(a) * x - std::sin(a) * y), 3 * (std::sin(a) * x + std::cos(a) * y));
+        m.vertices.push_back({surface(x, y), glm::normalize(glm::cross(dx, dy)), uv, glm::vec4(0)});
+      }
+    const auto at = [&](int i, int j) { return uint32_t(j * (n + 1) + i); };
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        m.indices.insert(m.indices.end(), {at(i, j), at(i + 1, j), at(i, j + 1), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)});
+    computeTangents(m);
+    expectWellFormed(m);
+    float worstT = 0, worstB = 0;
+    for (size_t f = 0; f < m.indices.size(); f += 3) {
+      const Vertex* v[3] = {&m.vertices[m.indices[f]], &m.vertices[m.indices[f + 1]], &m.vertices[m.indices[f + 2]]};
+      // Solve p(uv) affine on the face: world step for a uv step, by Cramer's rule.
+      const glm::vec2 e1 = v[1]->uv - v[0]->uv, e2 = v[2]->uv - v[0]->uv;
+      const glm::vec3 q1 = v[1]->position - v[0]->position, q2 = v[2]->position - v[0]->position;
+      const float det = e1.x * e2.y - e2.x * e1.y;
+      const auto worldStep = [&](glm::vec2 d) {
+        const float a = (d.x * e2.y - e2.x * d.y) / det, b = (e1.x * d.y - d.x * e1.y) / det;
+        return glm::normalize(a * q1 + b * q2);
+      };
+      const glm::vec3 alongU = worldStep({1, 0}), upImage = worldStep({0, -1});
+      for (const Vertex* c : v) {
+        EXPECT_EQ(c->tangent.w, -mirror);
+        worstT = std::max(worstT, angle(T(*c), alongU));
+        worstB = std::max(worstB, angle(bitangent(*c), upImage));
+      }
+    }
+    // What remains is curvature: a face tilts against its corners' normals (3.8° at worst here).
+    EXPECT_LT(glm::degrees(worstT), 5.0f);
+    EXPECT_LT(glm::degrees(worstB), 5.0f);
+    RecordProperty(mirror > 0 ? "worst_deg_direct" : "worst_deg_mirrored", std::to_string(glm::degrees(std::max(worstT, worstB))));
+    std::printf("[ info ] %s: worst angle T' %.3f deg, B' %.3f deg\n", mirror > 0 ? "direct" : "mirrored",
+                glm::degrees(worstT), glm::degrees(worstB));
+  }
+}
+
+// Two charts meeting along an edge with split vertices (a uv seam): each side keeps its own
+// exact frame; averaging across would give the diagonal.
+TEST(Tangents, SeamSidesKeepTheirOwnFrames) {
+  Mesh m;
+  const glm::vec3 up(0, 1, 0);
+  // Left quad x ∈ [0,1]: uv = (x, z). Right quad x ∈ [1,2]: uv = (z, 5 − x), a chart turned 90°.
+  const auto left = [](float x, float z) { return glm::vec2(x, z); };
+  const auto right = [](float x, float z) { return glm::vec2(z, 5 - x); };
+  for (int side = 0; side < 2; ++side)
+    for (float z : {0.0f, 1.0f})
+      for (float x : {float(side), float(side + 1)})
+        m.vertices.push_back({{x, 0, z}, up, side ? right(x, z) : left(x, z), glm::vec4(0)});
+  for (uint32_t b : {0u, 4u}) m.indices.insert(m.indices.end(), {b, b + 2, b + 1, b + 1, b + 2, b + 3});
+  computeTangents(m);
+  ASSERT_EQ(m.vertices.size(), 8u);
+  expectWellFormed(m);
+  for (size_t i = 0; i < 8; ++i) {
+    // Right chart: ∂p/∂s = +Z, up the image (−t) = +X, and (Z, X, Y) is right-handed.
+    expectVec(T(m.vertices[i]), i < 4 ? glm::vec3(1, 0, 0) : glm::vec3(0, 0, 1), 1e-6f, "T' vertex " + std::to_string(i));
+    expectVec(bitangent(m.vertices[i]), i < 4 ? glm::vec3(0, 0, -1) : glm::vec3(1, 0, 0), 1e-6f, "B' vertex " + std::to_string(i));
+    EXPECT_EQ(m.vertices[i].tangent.w, 1.0f);
+  }
+}
+
+// A strip whose right half mirrors s around the middle column: that column's vertices are
+// shared by faces of both handedness and must be split, each side getting its exact frame.
+TEST(Tangents, MirroredHalfSplitsSharedVertices) {
+  const int n = 8; // cells per half along x (2n rows along z)
+  Mesh m = jitteredPlane(2 * n, {1, 0, 0}, {0, 0, 1}, [](float x, float z) {
+    return glm::vec2(x <= 0.5f ? x : 1 - x, z); // continuous at x = ½, mirrored beyond
+  });
+  // Pin the middle column exactly on x = ½ (the jitter moved it) so the mirror line is exact.
+  for (Vertex& v : m.vertices)
+    if (std::abs(v.position.x - 0.5f) < 0.3f / (2 * n)) v.position.x = 0.5f, v.uv.x = 0.5f;
+  const Mesh before = m;
+  computeTangents(m);
+  expectWellFormed(m);
+  const size_t middle = 2 * n + 1; // vertices on x = ½
+  ASSERT_EQ(m.vertices.size(), before.vertices.size() + middle);
+  ASSERT_EQ(m.indices.size(), before.indices.size());
+  std::set<float> signs;
+  for (size_t f = 0; f < m.indices.size(); f += 3) {
+    glm::vec3 centroid(0);
+    for (int k = 0; k < 3; ++k) {
+      // Splitting only redirects corners to copies: the triangle's geometry is unchanged.
+      const Vertex& now = m.vertices[m.indices[f + k]];
+      const Vertex& was = before.vertices[before.indices[f + k]];
+      EXPECT_EQ(now.position, was.position);
+      EXPECT_EQ(now.uv, was.uv);
+      centroid += now.position / 3.0f;
+    }
+    const bool mirrored = centroid.x > 0.5f;
+    for (int k = 0; k < 3; ++k) {
+      const Vertex& v = m.vertices[m.indices[f + k]];
+      expectVec(T(v), mirrored ? glm::vec3(-1, 0, 0) : glm::vec3(1, 0, 0), 1e-6f, "T' face " + std::to_string(f / 3));
+      expectVec(bitangent(v), glm::vec3(0, 0, -1), 1e-6f, "B' face " + std::to_string(f / 3));
+      EXPECT_EQ(v.tangent.w, mirrored ? -1.0f : 1.0f);
+      signs.insert(v.tangent.w);
+    }
+  }
+  EXPECT_EQ(signs.size(), 2u);
+}
+
+// Zero-area and collinear uvs have no inverse: no NaN, unit, ⟂ N, m = +1 when nothing to borrow.
+TEST(Tangents, DegenerateUvTriangleIsFiniteUnitAndPerpendicular) {
+  const glm::vec3 n = glm::normalize(glm::vec3(1, 2, 3));
+  const glm::vec3 a = glm::normalize(glm::cross(n, glm::vec3(0, 0, 1))), b = glm::cross(n, a);
+  const glm::vec2 uvSets[][3] = {{{0.5f, 0.5f}, {0.5f, 0.5f}, {0.5f, 0.5f}}, // zero area, one point
+                                 {{0, 0}, {1, 1}, {2, 2}},                   // collinear
+                                 {{0, 0}, {1, 0}, {1, 0}}};                  // two equal
+  for (const auto& uvs : uvSets) {
+    Mesh m;
+    m.vertices = {{{0, 0, 0}, n, uvs[0], {}}, {a, n, uvs[1], {}}, {b, n, uvs[2], {}}};
+    m.indices = {0, 1, 2};
+    computeTangents(m);
+    expectWellFormed(m);
+    for (const Vertex& v : m.vertices) EXPECT_EQ(v.tangent.w, 1.0f);
+  }
+}
+
+// A vertex whose only face has collinear uvs follows its valid neighbours (frame and m).
+TEST(Tangents, DegenerateFaceBorrowsNeighbourFrame) {
+  for (float mirror : {1.0f, -1.0f}) {
+    Mesh m;
+    const glm::vec3 up(0, 1, 0);
+    // A valid quad on x ∈ [0,1], uv = (±x, z); then a flap vertex at x = 1.5 whose uv lies on
+    // the line through its neighbours' uvs.
+    m.vertices = {{{0, 0, 0}, up, {0, 0}, {}}, {{1, 0, 0}, up, {mirror, 0}, {}},
+                  {{0, 0, 1}, up, {0, 1}, {}}, {{1, 0, 1}, up, {mirror, 1}, {}},
+                  {{1.5f, 0, 0.5f}, up, {mirror, 0.5f}, {}}};
+    m.indices = {0, 2, 1, 1, 2, 3, 1, 3, 4};
+    computeTangents(m);
+    expectWellFormed(m);
+    expectVec(T(m.vertices[4]), {mirror, 0, 0}, 1e-6f, "borrowed T'");
+    EXPECT_EQ(m.vertices[4].tangent.w, mirror);
+  }
+}
+
+// Zero normals, coincident or collinear positions: frames stay finite, unit and ⟂ the
+// geometric normal where one exists.
+TEST(Tangents, ZeroNormalsAndDegenerateTrianglesNeverNaN) {
+  Mesh m;
+  const glm::vec3 zero(0);
+  m.vertices = {
+      // Valid triangle in the XY plane (geometric normal +Z) with zero normals.
+      {{0, 0, 0}, zero, {0, 0}, {}}, {{1, 0, 0}, zero, {1, 0}, {}}, {{0, 1, 0}, zero, {0, -1}, {}},
+      // All three at one point.
+      {{2, 2, 2}, zero, {0, 0}, {}}, {{2, 2, 2}, {0, 1, 0}, {1, 0}, {}}, {{2, 2, 2}, zero, {0, 1}, {}},
+      // Collinear positions.
+      {{0, 0, 5}, {1, 0, 0}, {0, 0}, {}}, {{1, 1, 5}, zero, {1, 0}, {}}, {{2, 2, 5}, {0, 0, 1}, {0, 1}, {}},
+  };
+  m.indices = {0, 1, 2, 3, 4, 5, 6, 7, 8, 0, 0, 1, /* trailing partial triangle: */ 1, 2};
+  computeTangents(m);
+  expectWellFormed(m);
+  for (int i = 0; i < 3; ++i) {
+    expectVec(T(m.vertices[i]), {1, 0, 0}, 1e-6f, "zero normal, valid face");
+    EXPECT_EQ(m.vertices[i].tangent.w, 1.0f); // (X, up the image = +Y, +Z) is right-handed
+  }
+  Mesh empty;
+  computeTangents(empty);
+  EXPECT_TRUE(empty.vertices.empty());
+}
