@@ -46,6 +46,38 @@ struct NormalMapParams {
   float greenSign;    // +1 OpenGL, -1 DirectX
 };
 
+// ---- rendering (scene.*.glsl, displace.*.glsl) ------------------------------------------
+// Render modes, also the MODE specialisation constant of the scene pipelines.
+#define MODE_DIFFUSE 0
+#define MODE_NORMAL 1
+#define MODE_BUMP 2
+#define MODE_PARALLAX 3
+#define MODE_STEEP 4
+#define MODE_POM 5
+#define MODE_DISPLACEMENT 6
+
+#define SCENE_BINDING_FRAME 0
+#define SCENE_BINDING_ALBEDO 1
+#define SCENE_BINDING_NORMALS 2
+#define SCENE_BINDING_HEIGHTS 3
+
+// std140: vec4s only, so C++ and GLSL agree without padding rules.
+struct FrameUniforms {
+  mat4 viewProj;
+  vec4 cameraPos;  // xyz: world position of the eye
+  vec4 lightDir;   // xyz: unit vector toward the light (world)
+  // x: relief depth D in world units (the surface is the mesh moved by D·(h − 1) along N),
+  // y: world size of one texture repeat, z: texture width in texels, w: minimum |V.z| for parallax
+  vec4 relief;
+  vec4 layers;     // x, y: min and max layers (steep, pom); z: 1 = pom self-shadowing
+  vec4 tess;       // x: fixed level (0 = adaptive), y: target edge length in px, z: max level
+  vec4 viewport;   // xy: size of the view in pixels
+};
+
+struct DrawConstants {
+  mat4 model; // rigid (rotation, translation, uniform scale): normals use its upper 3×3
+};
+
 #ifndef VKDEMO_GLSL
 } // namespace vkdemo::shader
 #endif

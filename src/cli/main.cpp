@@ -1,15 +1,27 @@
 // vkdemo: surface detail without geometry — normal maps, bump, parallax, displacement.
 #include "cli/commands.h"
+#include "cli/render_command.h"
 #include "core/image_io.h"
 
 #include <cstdio>
 #include <exception>
+#include <string>
 #include <vector>
 
 int main(int argc, char** argv) {
   CLI::App app{"vkdemo — normal, bump, parallax and displacement mapping on Vulkan (SPEC.md).\n"
-               "Commands below; see 'vkdemo COMMAND --help'."};
-  app.require_subcommand(1);
+               "Without a command: render the built-in scene offscreen, e.g. 'vkdemo --mode parallax'.\n"
+               "Commands: see 'vkdemo COMMAND --help'."};
+  app.require_subcommand(0, 1);
+  vkdemo::RenderOptions render;
+  vkdemo::addRenderOptions(app, render);
+  // Parse errors get the same one-line form as every other error (CLI11 adds "Run with --help ...").
+  app.failure_message([](const CLI::App*, const CLI::Error& e) {
+    std::string message = e.what();
+    for (char& c : message)
+      if (c == '\n') c = ' ';
+    return "vkdemo: " + message + "\n";
+  });
   std::vector<vkdemo::Runner> runners = {
       vkdemo::addNormalsCommand(app),
       vkdemo::addDevicesCommand(app),
@@ -21,6 +33,7 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   try {
+    if (app.get_subcommands().empty()) vkdemo::runRender(render);
     for (auto& run : runners) run();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vkdemo: %s\n", e.what());

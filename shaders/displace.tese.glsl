@@ -1,0 +1,35 @@
+#version 460
+// Displacement: each generated vertex moves along the interpolated normal to the relief,
+// p + D·(h − 1)·N (SPEC.md §1), the surface the other modes approximate.
+#extension GL_GOOGLE_include_directive : require
+#include "shared.h"
+#include "include/scene_interface.glsl"
+
+// equal_spacing: integer levels, the same on both sides of every shared edge.
+// cw: with p = u·p0 + v·p1 + w·p2 the generated triangles keep the input's winding.
+layout(triangles, equal_spacing, cw) in;
+
+layout(location = 0) in vec3 inWorldPos[];
+layout(location = 1) in vec3 inNormal[];
+layout(location = 2) in vec4 inTangent[];
+layout(location = 3) in vec2 inUv[];
+
+layout(location = 0) out vec3 outWorldPos;
+layout(location = 1) out vec3 outNormal;
+layout(location = 2) out vec4 outTangent;
+layout(location = 3) out vec2 outUv;
+
+void main() {
+  vec3 w = gl_TessCoord;
+  vec3 p = w.x * inWorldPos[0] + w.y * inWorldPos[1] + w.z * inWorldPos[2];
+  vec3 n = normalize(w.x * inNormal[0] + w.y * inNormal[1] + w.z * inNormal[2]);
+  vec2 uv = w.x * inUv[0] + w.y * inUv[1] + w.z * inUv[2];
+  // Level 0 always: a level that varied per patch would move shared-edge vertices differently.
+  float h = textureLod(heightMap, uv, 0.0).r;
+  p += n * (frame.relief.x * (h - 1.0));
+  outWorldPos = p;
+  outNormal = n;
+  outTangent = vec4(w.x * inTangent[0].xyz + w.y * inTangent[1].xyz + w.z * inTangent[2].xyz, inTangent[0].w);
+  outUv = uv;
+  gl_Position = frame.viewProj * vec4(p, 1.0);
+}

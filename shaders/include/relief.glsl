@@ -1,0 +1,12 @@
+// The one physical relief every mode approximates (SPEC.md §1): the mesh moved along N by
+// D·(h − 1), so h = 1 lies on the mesh and h = 0 is D below it. In tangent space a world
+// distance d along T moves d / tileSize in s; along B ("up the image") it moves −d / tileSize in t.
+
+float reliefDepth() { return frame.relief.x; }
+float tileSize() { return frame.relief.y; }
+
+// Depth below the mesh, in units of D: 0 at h = 1, 1 at h = 0.
+float depthAt(vec2 uv, vec2 dx, vec2 dy) { return 1.0 - textureGrad(heightMap, uv, dx, dy).r; }
+
+// A tangent-space offset (world units) as a texture-coordinate offset.
+vec2 tangentToUv(vec2 t) { return vec2(t.x, -t.y) / tileSize(); }

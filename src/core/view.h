@@ -1,0 +1,23 @@
+// Camera and light from the command line's angles, and the per-frame uniform block.
+#pragma once
+#include "shared.h"
+
+#include <glm/glm.hpp>
+
+namespace vkdemo {
+
+struct ViewSettings {
+  glm::vec2 light{-40.0f, 35.0f};          // azimuth, elevation in degrees
+  glm::vec3 camera{25.0f, 28.0f, 4.6f};    // azimuth, elevation in degrees, distance in world units
+  glm::vec3 target{0.0f, 0.25f, 0.0f};
+  float fovYDeg = 40.0f;
+};
+
+// Unit direction for azimuth (from +Z toward +X) and elevation (above the XZ plane).
+glm::vec3 directionFromAngles(float azimuthDeg, float elevationDeg);
+
+// View-projection for Vulkan (depth 0..1, y down in the framebuffer).
+glm::mat4 viewProjection(const ViewSettings& view, float aspect);
+glm::vec3 cameraPosition(const ViewSettings& view);
+
+} // namespace vkdemo

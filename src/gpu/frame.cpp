@@ -1,0 +1,75 @@
+#include "gpu/frame.h"
+
+#include <stdexcept>
+
+namespace vkdemo {
+
+void createFrameSetup(const Context& ctx, FrameSetup& s, const BuiltinScene& scene, float heightScale, uint32_t width,
+                      uint32_t height) {
+  createOffscreenTarget(ctx, s.target, width, height); // first: it validates the size
+  createNormalMapPass(ctx, s.normalPass);
+  createSceneGpu(ctx, s.scene, scene, heightScale, s.normalPass);
+  createRenderer(ctx, s.renderer, s.scene, kOffscreenColorFormat, kDepthFormat);
+  createGpuTimer(ctx, s.timer, 8);
+}
+
+void destroyFrameSetup(const Context& ctx, FrameSetup& s) {
+  vkDeviceWaitIdle(ctx.device);
+  destroyGpuTimer(ctx, s.timer);
+  if (s.renderer.layout) destroyRenderer(ctx, s.renderer);
+  if (s.scene.sampler) destroySceneGpu(ctx, s.scene);
+  if (s.normalPass.module) destroyNormalMapPass(ctx, s.normalPass);
+  if (s.target.color.image) destroyOffscreenTarget(ctx, s.target);
+}
+
+std::vector<View> viewsForMode(const std::string& mode, VkExtent2D extent) {
+  static const std::pair<const char*, RenderMode> modes[] = {
+      {"diffuse", RenderMode::Diffuse}, {"normal", RenderMode::Normal}, {"bump", RenderMode::Bump},
+      {"parallax", RenderMode::Parallax}, {"steep", RenderMode::Steep}, {"pom", RenderMode::Pom},
+      {"displacement", RenderMode::Displacement}};
+  for (auto& [name, m] : modes)
+    if (mode == name) return {View{m, {{0, 0}, extent}}};
+  if (mode == "compare") {
+    uint32_t w = std::max(1u, extent.width / 2), h = std::max(1u, extent.height / 2);
+    return {View{RenderMode::Diffuse, {{0, 0}, {w, h}}}, View{RenderMode::Normal, {{int32_t(w), 0}, {w, h}}},
+            View{RenderMode::Pom, {{0, int32_t(h)}, {w, h}}},
+            View{RenderMode::Displacement, {{int32_t(w), int32_t(h)}, {w, h}}}};
+  }
+  throw std::runtime_error("--mode " + mode +
+                           ": unknown mode (diffuse, normal, bump, parallax, steep, pom, displacement, compare)");
+}
+
+std::vector<std::string> viewLabels(const std::vector<View>& views) {
+  std::vector<std::string> labels;
+  for (const View& v : views) {
+    switch (v.mode) {
+    case RenderMode::Diffuse: labels.push_back("diffuse: vertex normals"); break;
+    case RenderMode::Normal: labels.push_back("normal mapping"); break;
+    case RenderMode::Pom: labels.push_back("parallax occlusion mapping"); break;
+    case RenderMode::Displacement: labels.push_back("displacement (tessellation)"); break;
+    default: labels.push_back(toString(v.mode)); break;
+    }
+  }
+  return labels;
+}
+
+Frame renderFrame(const Context& ctx, FrameSetup& s, const std::vector<View>& views, const RenderSettings& settings) {
+  for (const View& v : views) checkModeSupported(ctx, v.mode);
+  VkCommandBuffer cmd = beginOneShot(ctx);
+  resetGpuTimer(cmd, s.timer);
+  recordBeginOffscreen(cmd, s.target);
+  recordViews(cmd, ctx, s.renderer, s.scene, views, settings, s.target.color.view, s.target.depth.view, s.target.extent,
+              s.timer);
+  uint32_t readbackPass = timePassBegin(cmd, s.timer);
+  recordReadback(cmd, s.target);
+  timePassEnd(cmd, s.timer, readbackPass);
+  submitAndWait(ctx, cmd);
+  auto ms = readGpuTimes(ctx, s.timer);
+  Frame frame;
+  frame.rgba = readPixels(ctx, s.target);
+  for (size_t i = 0; i < views.size(); ++i) frame.passMs.push_back({toString(views[i].mode), ms[i]});
+  frame.passMs.push_back({"readback", ms[views.size()]});
+  return frame;
+}
+
+} // namespace vkdemo

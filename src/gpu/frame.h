@@ -1,0 +1,38 @@
+// Everything needed to render the built-in scene offscreen, set up once and reused per frame:
+// the benchmark renders many frames, the command one, the tests many modes, with one setup.
+#pragma once
+#include "gpu/offscreen.h"
+#include "gpu/renderer.h"
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace vkdemo {
+
+struct FrameSetup {
+  NormalMapPass normalPass;
+  SceneGpu scene;
+  Renderer renderer;
+  OffscreenTarget target;
+  GpuTimer timer;
+};
+
+void createFrameSetup(const Context& ctx, FrameSetup& setup, const BuiltinScene& scene, float heightScale,
+                      uint32_t width, uint32_t height);
+void destroyFrameSetup(const Context& ctx, FrameSetup& setup);
+
+// The views of a mode: the whole target, or for `compare` the seed's figure in a 2×2 grid
+// (diffuse, normal, pom, displacement).
+std::vector<View> viewsForMode(const std::string& mode, VkExtent2D extent);
+// Labels of the views of `compare`, in viewsForMode's order.
+std::vector<std::string> viewLabels(const std::vector<View>& views);
+
+struct Frame {
+  std::vector<uint8_t> rgba;                           // sRGB, row 0 at the top
+  std::vector<std::pair<std::string, double>> passMs;  // GPU time per pass
+};
+
+Frame renderFrame(const Context& ctx, FrameSetup& setup, const std::vector<View>& views, const RenderSettings& settings);
+
+} // namespace vkdemo

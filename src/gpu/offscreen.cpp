@@ -1,0 +1,70 @@
+#include "gpu/offscreen.h"
+
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+namespace vkdemo {
+
+void createOffscreenTarget(const Context& ctx, OffscreenTarget& t, uint32_t width, uint32_t height) {
+  const auto& limits = ctx.properties.limits;
+  if (width == 0 || height == 0) throw std::runtime_error("--size: width and height must be at least 1");
+  uint32_t maxW = std::min(limits.maxFramebufferWidth, limits.maxImageDimension2D);
+  uint32_t maxH = std::min(limits.maxFramebufferHeight, limits.maxImageDimension2D);
+  if (width > maxW || height > maxH)
+    throw std::runtime_error("--size " + std::to_string(width) + "x" + std::to_string(height) + ": beyond the device's limit of " +
+                             std::to_string(maxW) + "x" + std::to_string(maxH));
+  createImage(ctx, t.color, width, height, kOffscreenColorFormat,
+              VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
+  createImage(ctx, t.depth, width, height, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT);
+  createBuffer(ctx, t.readback, size_t(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Readback);
+  t.extent = {width, height};
+}
+
+void destroyOffscreenTarget(const Context& ctx, OffscreenTarget& t) {
+  destroyImage(ctx, t.color);
+  destroyImage(ctx, t.depth);
+  destroyBuffer(ctx, t.readback);
+  t = {};
+}
+
+void recordBeginOffscreen(VkCommandBuffer cmd, const OffscreenTarget& t) {
+  // From whatever the previous frame left (its read-back copy) to a fresh attachment.
+  imageBarrier(cmd, t.color.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+               VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT,
+               VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
+  imageBarrier(cmd, t.depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+               VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL,
+               VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT,
+               VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
+               VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT,
+               VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
+}
+
+void recordReadback(VkCommandBuffer cmd, const OffscreenTarget& t) {
+  imageBarrier(cmd, t.color.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+               VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+               VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
+  VkBufferImageCopy region{};
+  region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+  region.imageExtent = {t.extent.width, t.extent.height, 1};
+  vkCmdCopyImageToBuffer(cmd, t.color.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, t.readback.buffer, 1, &region);
+  VkMemoryBarrier2 toHost{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+  toHost.srcStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
+  toHost.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+  toHost.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
+  toHost.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
+  VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+  dep.memoryBarrierCount = 1;
+  dep.pMemoryBarriers = &toHost;
+  vkCmdPipelineBarrier2(cmd, &dep);
+}
+
+std::vector<uint8_t> readPixels(const Context& ctx, const OffscreenTarget& t) {
+  invalidateBuffer(ctx, t.readback);
+  std::vector<uint8_t> pixels(size_t(t.extent.width) * t.extent.height * 4);
+  std::memcpy(pixels.data(), t.readback.mapped, pixels.size());
+  return pixels;
+}
+
+} // namespace vkdemo

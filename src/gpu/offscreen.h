@@ -1,0 +1,29 @@
+// An offscreen colour + depth target and its read-back: where images for files and tests come from.
+#pragma once
+#include "gpu/resources.h"
+
+#include <vector>
+
+namespace vkdemo {
+
+struct OffscreenTarget {
+  Image color, depth;
+  Buffer readback;
+  VkExtent2D extent{};
+};
+
+constexpr VkFormat kOffscreenColorFormat = VK_FORMAT_R8G8B8A8_SRGB; // shaders write linear light
+constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
+
+// Throws a clear error when the size is zero or beyond the device's framebuffer limits.
+void createOffscreenTarget(const Context& ctx, OffscreenTarget& target, uint32_t width, uint32_t height);
+void destroyOffscreenTarget(const Context& ctx, OffscreenTarget& target);
+
+// Transitions both attachments for rendering (contents discarded).
+void recordBeginOffscreen(VkCommandBuffer cmd, const OffscreenTarget& target);
+// Copies the colour image into the read-back buffer and makes it visible to the host.
+void recordReadback(VkCommandBuffer cmd, const OffscreenTarget& target);
+// RGBA8, sRGB-encoded, row 0 at the top. Call after the submission completed.
+std::vector<uint8_t> readPixels(const Context& ctx, const OffscreenTarget& target);
+
+} // namespace vkdemo
