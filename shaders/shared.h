@@ -15,9 +15,10 @@ using glm::mat4;
 #endif
 
 // ---- normal map from a height field (normalmap.comp.glsl) ----------------------------
-// One invocation walks a column of NORMALMAP_ROWS texels, keeping the rows it has read in
-// registers: each new row costs one load per tap instead of one per tap per texel.
+// One invocation walks NORMALMAP_COLUMNS adjacent columns down NORMALMAP_ROWS rows, keeping
+// the rows it has read in registers: each new row costs three vec4 loads for four texels.
 #define NORMALMAP_GROUP_X 64
+#define NORMALMAP_COLUMNS 4
 #define NORMALMAP_ROWS 16
 
 #define FILTER_CENTRAL 0

@@ -60,8 +60,10 @@ glm::vec2 gradientAt(const HeightField& f, int x, int y, GradientFilter filter, 
     gRow = (h(0, 1) - h(0, -1)) * 0.5f;
     break;
   case GradientFilter::Central4:
-    gx = (h(-2, 0) - 8.0f * h(-1, 0) + 8.0f * h(1, 0) - h(2, 0)) * (1.0f / 12.0f);
-    gRow = (h(0, -2) - 8.0f * h(0, -1) + 8.0f * h(0, 1) - h(0, 2)) * (1.0f / 12.0f);
+    // Differences first: equal heights then give exactly 0, so a flat field encodes to exactly
+    // (128,128,255); summing the taps in order leaves a rounding residue that can round to 127.
+    gx = (8.0f * (h(1, 0) - h(-1, 0)) - (h(2, 0) - h(-2, 0))) * (1.0f / 12.0f);
+    gRow = (8.0f * (h(0, 1) - h(0, -1)) - (h(0, 2) - h(0, -2))) * (1.0f / 12.0f);
     break;
   case GradientFilter::Sobel:
   case GradientFilter::Scharr: {
@@ -110,20 +112,33 @@ void normalMapCpu(const HeightField& field, const NormalMapSettings& settings, E
                   int row0, int row1) {
   if (row1 < 0) row1 = field.height;
   const size_t stride = bytesPerTexel(encoding);
+  // DirectX flips green after quantisation (G' = max − G), so its map is the OpenGL map with
+  // green flipped exactly, ties included; rounding n.y's negation could differ by one at a tie.
+  NormalMapSettings opengl = settings;
+  opengl.convention = Convention::OpenGL;
+  const bool flip = settings.convention == Convention::DirectX;
   tbb::parallel_for(row0, row1, [&](int y) {
     auto* row = static_cast<uint8_t*>(out) + size_t(y - row0) * field.width * stride;
     for (int x = 0; x < field.width; ++x) {
-      glm::vec3 n = normalAt(field, x, y, settings);
+      glm::vec3 n = normalAt(field, x, y, opengl);
       uint8_t* texel = row + size_t(x) * stride;
       switch (encoding) {
       case Encoding::Unorm8: {
         uint32_t packed = encodeUnorm8(n);
+        if (flip) packed ^= 0xffu << 8;
         std::memcpy(texel, &packed, 4);
         break;
       }
-      case Encoding::Unorm16: encodeUnorm16(n, reinterpret_cast<uint16_t*>(texel)); break;
+      case Encoding::Unorm16: {
+        uint16_t c[4];
+        encodeUnorm16(n, c);
+        if (flip) c[1] = uint16_t(65535 - c[1]);
+        std::memcpy(texel, c, 8);
+        break;
+      }
       case Encoding::Float32: {
         float c[4] = {0.5f * n.x + 0.5f, 0.5f * n.y + 0.5f, 0.5f * n.z + 0.5f, 1.0f};
+        if (flip) c[1] = 1.0f - c[1];
         std::memcpy(texel, c, 16);
         break;
       }

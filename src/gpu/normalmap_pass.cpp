@@ -79,12 +79,12 @@ void destroyNormalMapPass(const Context& ctx, NormalMapPass& pass) {
 }
 
 VkPipeline normalMapPipeline(const Context& ctx, NormalMapPass& pass, GradientFilter filter, Wrap wrap,
-                             Encoding encoding) {
-  auto key = std::make_tuple(filter, wrap, encoding);
+                             Encoding encoding, bool aligned) {
+  auto key = std::make_tuple(filter, wrap, encoding, aligned);
   if (auto it = pass.pipelines.find(key); it != pass.pipelines.end()) return it->second;
-  int32_t constants[3] = {filterId(filter), wrapId(wrap), outputId(encoding)};
-  VkSpecializationMapEntry entries[3] = {{0, 0, 4}, {1, 4, 4}, {2, 8, 4}};
-  VkSpecializationInfo spec{3, entries, sizeof(constants), constants};
+  int32_t constants[4] = {filterId(filter), wrapId(wrap), outputId(encoding), aligned ? 1 : 0};
+  VkSpecializationMapEntry entries[4] = {{0, 0, 4}, {1, 4, 4}, {2, 8, 4}, {3, 12, 4}};
+  VkSpecializationInfo spec{4, entries, sizeof(constants), constants};
   VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
   info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
   info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
@@ -123,12 +123,13 @@ VkDescriptorSet allocateNormalMapSet(const Context& ctx, NormalMapPass& pass, co
 void recordNormalMap(VkCommandBuffer cmd, const Context& ctx, NormalMapPass& pass, VkDescriptorSet set,
                      uint32_t width, uint32_t rows, const NormalMapSettings& settings, Encoding encoding) {
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE,
-                    normalMapPipeline(ctx, pass, settings.filter, settings.wrap, encoding));
+                    normalMapPipeline(ctx, pass, settings.filter, settings.wrap, encoding, width % 4 == 0));
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pass.layout, 0, 1, &set, 0, nullptr);
   shader::NormalMapParams params{width, rows, settings.strength,
                                  settings.convention == Convention::DirectX ? -1.0f : 1.0f};
   vkCmdPushConstants(cmd, pass.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(params), &params);
-  vkCmdDispatch(cmd, (width + NORMALMAP_GROUP_X - 1) / NORMALMAP_GROUP_X, (rows + NORMALMAP_ROWS - 1) / NORMALMAP_ROWS, 1);
+  const uint32_t groupColumns = NORMALMAP_GROUP_X * NORMALMAP_COLUMNS;
+  vkCmdDispatch(cmd, (width + groupColumns - 1) / groupColumns, (rows + NORMALMAP_ROWS - 1) / NORMALMAP_ROWS, 1);
 }
 
 void fillHeightBand(const HeightField& field, int row0, int row1, Wrap wrap, float* dst) {

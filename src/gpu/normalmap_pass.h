@@ -14,15 +14,16 @@ struct NormalMapPass {
   VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
   VkPipelineLayout layout = VK_NULL_HANDLE;
   VkDescriptorPool pool = VK_NULL_HANDLE;
-  // One pipeline per (filter, wrap, encoding), created on first use.
-  std::map<std::tuple<GradientFilter, Wrap, Encoding>, VkPipeline> pipelines;
+  // One pipeline per (filter, wrap, encoding, width a multiple of 4), created on first use.
+  std::map<std::tuple<GradientFilter, Wrap, Encoding, bool>, VkPipeline> pipelines;
 };
 
 void createNormalMapPass(const Context& ctx, NormalMapPass& pass);
 void destroyNormalMapPass(const Context& ctx, NormalMapPass& pass);
 
+// `aligned`: the width is a multiple of 4, so the shader reads and writes whole vec4s.
 VkPipeline normalMapPipeline(const Context& ctx, NormalMapPass& pass, GradientFilter filter, Wrap wrap,
-                             Encoding encoding);
+                             Encoding encoding, bool aligned);
 VkDescriptorSet allocateNormalMapSet(const Context& ctx, NormalMapPass& pass, const Buffer& heights,
                                      const Buffer& normals);
 

@@ -1,0 +1,271 @@
+// The compute pass (normalmap.comp.glsl) against analytic normals and against the CPU reference.
+#include "core/heightfield.h"
+#include "core/test_fields.h"
+#include "gpu/normalmap_pass.h"
+#include "shared.h"
+#include "test_util.h"
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <map>
+
+using namespace vkdemo;
+using namespace vkdemo::test;
+
+namespace {
+
+constexpr GradientFilter kFilters[] = {GradientFilter::Central, GradientFilter::Central4, GradientFilter::Sobel,
+                                       GradientFilter::Scharr};
+constexpr Wrap kWraps[] = {Wrap::Repeat, Wrap::Clamp, Wrap::Mirror};
+
+class NormalsGpu : public GpuTest {
+protected:
+  NormalMapPass pass;
+  void SetUp() override {
+    GpuTest::SetUp();
+    createNormalMapPass(ctx, pass);
+  }
+  void TearDown() override {
+    destroyNormalMapPass(ctx, pass);
+    GpuTest::TearDown();
+  }
+  // The whole map, assembled from the bands; `bands` receives how many there were.
+  std::vector<uint8_t> gpuMap(const HeightField& field, const NormalMapSettings& s, Encoding e,
+                              size_t maxBandBytes = 0, int* bands = nullptr) {
+    const size_t rowBytes = size_t(field.width) * bytesPerTexel(e);
+    std::vector<uint8_t> out(rowBytes * field.height, 0xcd);
+    int expectedRow = 0;
+    auto stats = computeNormalMapGpu(ctx, pass, field, s, e, [&](int row0, int row1, const void* texels) {
+      EXPECT_EQ(row0, expectedRow); // bands arrive in order and cover every row once
+      expectedRow = row1;
+      std::memcpy(out.data() + row0 * rowBytes, texels, (row1 - row0) * rowBytes);
+    }, maxBandBytes);
+    EXPECT_EQ(expectedRow, field.height);
+    if (bands) *bands = stats.bands;
+    return out;
+  }
+  std::vector<uint8_t> cpuMap(const HeightField& field, const NormalMapSettings& s, Encoding e) {
+    std::vector<uint8_t> out(size_t(field.width) * field.height * bytesPerTexel(e));
+    normalMapCpu(field, s, e, out.data());
+    return out;
+  }
+};
+
+void report(const char* what, const AngleStats& a) {
+  std::printf("%-40s mean %.5f deg  p99 %.5f deg  max %.5f deg\n", what, a.mean, a.p99, a.max);
+  ::testing::Test::RecordProperty(std::string(what) + " mean", std::to_string(a.mean));
+  ::testing::Test::RecordProperty(std::string(what) + " p99", std::to_string(a.p99));
+}
+
+// Not a sine field: no symmetry that could hide a swapped axis or an off-by-one in the halo.
+HeightField noiseField(int w, int h, unsigned seed) {
+  HeightField f{w, h, 32, std::vector<float>(size_t(w) * h)};
+  unsigned state = seed;
+  for (auto& v : f.h) {
+    state = state * 1664525u + 1013904223u;
+    v = float(state >> 8) / float(1u << 24);
+  }
+  return f;
+}
+
+} // namespace
+
+TEST_F(NormalsGpu, SmoothFieldMatchesAnalyticNormals) {
+  SineField sine = makeSineField(1024, 1024, 100.0, 8.0, 25.0);
+  HeightField field = sine.sample();
+  NormalMapSettings s;
+  s.filter = GradientFilter::Central4; // the default for 16-bit and float sources (checked through the CLI)
+  auto expected = [&](int i, int j) { return sine.normalAtTexel(i, j, s.strength); };
+  auto m16 = gpuMap(field, s, Encoding::Unorm16);
+  AngleStats e16 = normalMapError(1024, 1024, Encoding::Unorm16, m16.data(), expected);
+  report("gpu smooth central4 16-bit", e16);
+  EXPECT_LE(e16.mean, 0.02);
+  EXPECT_LE(e16.p99, 0.045);
+  auto m32 = gpuMap(field, s, Encoding::Float32);
+  AngleStats e32 = normalMapError(1024, 1024, Encoding::Float32, m32.data(), expected);
+  report("gpu smooth central4 float", e32);
+  EXPECT_LE(e32.mean, 0.006);
+  auto m8 = gpuMap(field, s, Encoding::Unorm8);
+  AngleStats e8 = normalMapError(1024, 1024, Encoding::Unorm8, m8.data(), expected);
+  report("gpu smooth central4 8-bit", e8);
+  EXPECT_LE(e8.mean, 0.2);
+  EXPECT_LE(e8.p99, 0.35);
+}
+
+TEST_F(NormalsGpu, FineFieldCentral4IsTenTimesBetterThan3x3) {
+  SineField sine = makeSineField(1024, 1024, 16.0, 8.0, 25.0);
+  HeightField field = sine.sample();
+  double mean[4];
+  for (GradientFilter f : kFilters) {
+    NormalMapSettings s;
+    s.filter = f;
+    auto m = gpuMap(field, s, Encoding::Unorm16);
+    AngleStats a = normalMapError(1024, 1024, Encoding::Unorm16, m.data(),
+                                  [&](int i, int j) { return sine.normalAtTexel(i, j, s.strength); });
+    report((std::string("gpu fine (16 texels) 16-bit ") + toString(f)).c_str(), a);
+    mean[int(f)] = a.mean;
+    if (f == GradientFilter::Central4) {
+      EXPECT_LE(a.mean, 0.02);
+      EXPECT_LE(a.p99, 0.05);
+    }
+  }
+  EXPECT_LE(10.0 * mean[int(GradientFilter::Central4)], mean[int(GradientFilter::Sobel)]);
+  EXPECT_LE(10.0 * mean[int(GradientFilter::Central4)], mean[int(GradientFilter::Scharr)]);
+}
+
+// Sizes that are not multiples of the workgroup width or of NORMALMAP_ROWS, and the tiny ones
+// where every tap wraps onto the same few texels.
+TEST_F(NormalsGpu, AgreesWithCpuWithinOneLsb) {
+  // Widths that are multiples of 4 take the shader's vec4 path, the others its scalar path.
+  const int sizes[][2] = {{37, 23}, {1, 1}, {2, 2}, {3, 5}, {5, 70}, {4, 1}, {8, 3},
+                          {NORMALMAP_GROUP_X * NORMALMAP_COLUMNS + 3, NORMALMAP_ROWS * 2 + 1},
+                          {NORMALMAP_GROUP_X * NORMALMAP_COLUMNS * 2 + 4, NORMALMAP_ROWS + 5}};
+  double worst[2] = {0, 0};
+  for (auto [w, h] : sizes) {
+    HeightField field = noiseField(w, h, unsigned(w * 131 + h));
+    for (GradientFilter f : kFilters)
+      for (Wrap wrap : kWraps)
+        for (Convention c : {Convention::OpenGL, Convention::DirectX})
+          for (Encoding e : {Encoding::Unorm8, Encoding::Unorm16}) {
+            NormalMapSettings s;
+            s.filter = f;
+            s.wrap = wrap;
+            s.convention = c;
+            s.strength = 3.0f; // noise at strength 3: normals at every angle
+            auto gpu = gpuMap(field, s, e), cpu = cpuMap(field, s, e);
+            double d = maxChannelDifference(e, gpu.data(), cpu.data(), size_t(w) * h);
+            worst[e == Encoding::Unorm16] = std::max(worst[e == Encoding::Unorm16], d);
+            ASSERT_LE(d, 1.0) << w << "x" << h << " " << toString(f) << " " << toString(wrap) << " bits "
+                              << (e == Encoding::Unorm8 ? 8 : 16);
+          }
+  }
+  std::printf("largest GPU - CPU difference: %.0f LSB at 8 bits, %.0f LSB at 16 bits\n", worst[0], worst[1]);
+}
+
+TEST_F(NormalsGpu, FlatInputEncodesTo128_128_255) {
+  HeightField field{67, 19, 8, std::vector<float>(67 * 19, 0.61f)};
+  for (GradientFilter f : kFilters)
+    for (Wrap w : kWraps) {
+      NormalMapSettings s;
+      s.filter = f;
+      s.wrap = w;
+      auto m = gpuMap(field, s, Encoding::Unorm8);
+      for (size_t k = 0; k < m.size() / 4; ++k) {
+        ASSERT_EQ(m[4 * k], 128);
+        ASSERT_EQ(m[4 * k + 1], 128);
+        ASSERT_EQ(m[4 * k + 2], 255);
+        ASSERT_EQ(m[4 * k + 3], 255);
+      }
+    }
+}
+
+TEST_F(NormalsGpu, DirectXIsOpenGLWithGreenFlippedExactly) {
+  HeightField field = noiseField(70, 33, 7);
+  for (GradientFilter f : kFilters) {
+    NormalMapSettings gl, dx;
+    gl.filter = dx.filter = f;
+    gl.strength = dx.strength = 3.0f;
+    dx.convention = Convention::DirectX;
+    auto a = gpuMap(field, gl, Encoding::Unorm8), b = gpuMap(field, dx, Encoding::Unorm8);
+    for (size_t k = 0; k < a.size(); ++k) ASSERT_EQ(b[k], k % 4 == 1 ? 255 - a[k] : a[k]) << toString(f) << " " << k;
+  }
+}
+
+// Ramp: the interior texels are the analytic normal, with every filter.
+TEST_F(NormalsGpu, RampGivesExactSlope) {
+  const int W = 70, H = 37;
+  const float a = 1.0f / 1024.0f, b = 3.0f / 1024.0f;
+  HeightField field{W, H, 32, std::vector<float>(W * H)};
+  for (int j = 0; j < H; ++j)
+    for (int i = 0; i < W; ++i) field.h[j * W + i] = 0.125f + a * i + b * j;
+  for (GradientFilter f : kFilters) {
+    NormalMapSettings s;
+    s.filter = f;
+    s.wrap = Wrap::Clamp;
+    s.strength = 100.0f; // a steep ramp: any slope error shows
+    auto m = gpuMap(field, s, Encoding::Float32);
+    glm::dvec3 expected = glm::normalize(glm::dvec3(-s.strength * a, s.strength * b, 1.0));
+    double worst = 0;
+    for (int j = 2; j < H - 2; ++j)
+      for (int i = 2; i < W - 2; ++i)
+        worst = std::max(worst, angleDeg(decodeTexel(Encoding::Float32, m.data(), size_t(j) * W + i), expected));
+    std::printf("ramp %-8s worst interior error %.6f deg\n", toString(f), worst);
+    EXPECT_LT(worst, 1e-4) << toString(f);
+  }
+}
+
+// Many bands, of a row count that is not a multiple of NORMALMAP_ROWS, against one band and the CPU.
+TEST_F(NormalsGpu, BandsEqualSingleBand) {
+  const int W = 100, H = 61;
+  HeightField field = noiseField(W, H, 3);
+  for (GradientFilter f : kFilters)
+    for (Wrap w : kWraps) {
+      NormalMapSettings s;
+      s.filter = f;
+      s.wrap = w;
+      s.strength = 3.0f;
+      int bands = 0, oneBand = 0;
+      // 11 rows of output fit, but the input band needs 4 halo rows: 7 rows a band.
+      auto many = gpuMap(field, s, Encoding::Unorm8, 11 * W * 4, &bands);
+      auto single = gpuMap(field, s, Encoding::Unorm8, 0, &oneBand);
+      ASSERT_EQ(bands, (H + 6) / 7);
+      ASSERT_EQ(oneBand, 1);
+      ASSERT_EQ(many, single) << toString(f) << " " << toString(w);
+      ASSERT_LE(maxChannelDifference(Encoding::Unorm8, many.data(), cpuMap(field, s, Encoding::Unorm8).data(), W * H),
+                1.0);
+    }
+}
+
+// 16384² at the device's own limit: heights are 64 KiB a row, so a 128 MiB band holds 2044 rows
+// plus its halo and the image takes 9 bands whose boundaries are not multiples of NORMALMAP_ROWS.
+// Only sampled rows (every band boundary ±3, the first and last rows) are kept and checked.
+TEST_F(NormalsGpu, Image16384MatchesCpuAcrossBands) {
+  const int N = 16384;
+  auto t0 = std::chrono::steady_clock::now();
+  // A separable sum of sines: one add per texel, so 2^28 texels take about a second to make.
+  std::vector<float> cx(N), cy(N);
+  for (int i = 0; i < N; ++i) {
+    cx[i] = 0.2f * std::sin(6.2831853f * 37.0f * i / N) + 0.05f * std::sin(6.2831853f * 1021.0f * i / N);
+    cy[i] = 0.2f * std::cos(6.2831853f * 23.0f * i / N) + 0.05f * std::sin(6.2831853f * 977.0f * i / N);
+  }
+  HeightField field{N, N, 16, std::vector<float>(size_t(N) * N)};
+  for (int j = 0; j < N; ++j)
+    for (int i = 0; i < N; ++i) field.h[size_t(j) * N + i] = 0.5f + cx[i] + cy[j];
+
+  NormalMapSettings s;
+  s.filter = GradientFilter::Scharr;
+  s.wrap = Wrap::Mirror;
+  std::map<int, std::vector<uint8_t>> sampled; // row -> RGBA8 texels
+  std::vector<int> boundaries;
+  auto wanted = [&](int row) {
+    if (row < 3 || row >= N - 3) return true;
+    for (int b : boundaries)
+      if (std::abs(row - b) <= 3) return true;
+    return false;
+  };
+  int lastRow1 = 0;
+  auto stats = computeNormalMapGpu(ctx, pass, field, s, Encoding::Unorm8, [&](int row0, int row1, const void* texels) {
+    boundaries.push_back(row0);
+    boundaries.push_back(row1);
+    lastRow1 = row1;
+    for (int r = row0; r < row1; ++r)
+      if (wanted(r))
+        sampled[r].assign(static_cast<const uint8_t*>(texels) + size_t(r - row0) * N * 4,
+                          static_cast<const uint8_t*>(texels) + size_t(r - row0 + 1) * N * 4);
+  });
+  double gpuSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(lastRow1, N);
+  EXPECT_EQ(stats.bands, 9);
+  std::printf("16384^2: %d bands, kernel %.0f ms, field + GPU %.1f s; checking %zu rows\n", stats.bands,
+              stats.kernelMs, gpuSeconds, sampled.size());
+  std::vector<uint8_t> cpu(size_t(N) * 4);
+  for (auto& [row, texels] : sampled) {
+    normalMapCpu(field, s, Encoding::Unorm8, cpu.data(), row, row + 1);
+    ASSERT_LE(maxChannelDifference(Encoding::Unorm8, texels.data(), cpu.data(), N), 1.0) << "row " << row;
+  }
+  // Band boundaries inside the image must be among the checked rows.
+  for (int b : boundaries) {
+    if (b > 0 && b < N) EXPECT_TRUE(sampled.count(b - 1) && sampled.count(b)) << "boundary " << b;
+  }
+}
