@@ -191,8 +191,6 @@ void createContext(Context& ctx, const ContextOptions& options) {
   VkPhysicalDeviceFeatures enabled{};
   ctx.tessellation = options.wantTessellation && supported.tessellationShader;
   enabled.tessellationShader = ctx.tessellation;
-  ctx.samplerAnisotropy = supported.samplerAnisotropy;
-  enabled.samplerAnisotropy = supported.samplerAnisotropy;
   enabled.fillModeNonSolid = supported.fillModeNonSolid;
 
   VkPhysicalDeviceVulkan13Features supported13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};

@@ -35,7 +35,6 @@ struct Context {
   VkPhysicalDeviceProperties properties{};
   VkPhysicalDeviceMemoryProperties memoryProperties{};
   bool tessellation = false;        // tessellationShader feature enabled
-  bool samplerAnisotropy = false;
   bool timestamps = false;          // queue family supports timestamps
   std::string deviceName;
   // Counted by the debug messenger; a run with validation that saw errors fails.

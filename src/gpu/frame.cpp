@@ -30,10 +30,11 @@ std::vector<View> viewsForMode(const std::string& mode, VkExtent2D extent) {
   for (auto& [name, m] : modes)
     if (mode == name) return {View{m, {{0, 0}, extent}}};
   if (mode == "compare") {
-    uint32_t w = std::max(1u, extent.width / 2), h = std::max(1u, extent.height / 2);
-    return {View{RenderMode::Diffuse, {{0, 0}, {w, h}}}, View{RenderMode::Normal, {{int32_t(w), 0}, {w, h}}},
-            View{RenderMode::Pom, {{0, int32_t(h)}, {w, h}}},
-            View{RenderMode::Displacement, {{int32_t(w), int32_t(h)}, {w, h}}}};
+    // The right column and bottom row take any odd pixel, so the views cover the whole image.
+    uint32_t w = extent.width / 2, h = extent.height / 2, w2 = extent.width - w, h2 = extent.height - h;
+    return {View{RenderMode::Diffuse, {{0, 0}, {w, h}}}, View{RenderMode::Normal, {{int32_t(w), 0}, {w2, h}}},
+            View{RenderMode::Pom, {{0, int32_t(h)}, {w, h2}}},
+            View{RenderMode::Displacement, {{int32_t(w), int32_t(h)}, {w2, h2}}}};
   }
   throw std::runtime_error("--mode " + mode +
                            ": unknown mode (diffuse, normal, bump, parallax, steep, pom, displacement, compare)");
@@ -58,8 +59,8 @@ Frame renderFrame(const Context& ctx, FrameSetup& s, const std::vector<View>& vi
   VkCommandBuffer cmd = beginOneShot(ctx);
   resetGpuTimer(cmd, s.timer);
   recordBeginOffscreen(cmd, s.target);
-  recordViews(cmd, ctx, s.renderer, s.scene, views, settings, s.target.color.view, s.target.depth.view, s.target.extent,
-              s.timer);
+  recordViews(cmd, ctx, s.renderer, s.scene, views, settings, s.target.color.image, s.target.color.view,
+              s.target.depth.image, s.target.depth.view, s.timer);
   uint32_t readbackPass = timePassBegin(cmd, s.timer);
   recordReadback(cmd, s.target);
   timePassEnd(cmd, s.timer, readbackPass);

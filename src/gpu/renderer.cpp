@@ -175,9 +175,8 @@ void createSceneGpu(const Context& ctx, SceneGpu& gpu, const BuiltinScene& scene
   sampler.mipmapMode = VK_SAMPLER_MIPMAP_MODE_LINEAR;
   sampler.addressModeU = sampler.addressModeV = sampler.addressModeW = VK_SAMPLER_ADDRESS_MODE_REPEAT;
   sampler.maxLod = VK_LOD_CLAMP_NONE;
-  // The slab is seen at a slant: anisotropic filtering keeps the far cobbles from blurring.
-  sampler.anisotropyEnable = ctx.samplerAnisotropy;
-  sampler.maxAnisotropy = ctx.samplerAnisotropy ? std::min(4.0f, ctx.properties.limits.maxSamplerAnisotropy) : 1.0f;
+  // No anisotropic filtering: on lavapipe it made POM 8x slower and left speckles of wrong
+  // texels on steep relief; trilinear keeps every device's images alike for the golden tests.
   VK_CHECK(vkCreateSampler(ctx.device, &sampler, nullptr, &gpu.sampler));
 }
 
@@ -369,8 +368,8 @@ void checkModeSupported(const Context& ctx, RenderMode mode) {
 }
 
 void recordViews(VkCommandBuffer cmd, const Context& ctx, Renderer& r, const SceneGpu& scene,
-                 const std::vector<View>& views, const RenderSettings& settings, VkImageView color, VkImageView depth,
-                 VkExtent2D extent, GpuTimer& timer) {
+                 const std::vector<View>& views, const RenderSettings& settings, VkImage colorImage, VkImageView color,
+                 VkImage depthImage, VkImageView depth, GpuTimer& timer) {
   if (views.empty()) return;
   // One uniform block serves every view: they share the camera and have the same size.
   const float maxLevel = settings.tessLevel > 0.0f
@@ -382,33 +381,49 @@ void recordViews(VkCommandBuffer cmd, const Context& ctx, Renderer& r, const Sce
   std::memcpy(r.uniforms.mapped, &uniforms, sizeof(uniforms));
   flushBuffer(ctx, r.uniforms);
 
-  VkRenderingAttachmentInfo colorAttachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
-  colorAttachment.imageView = color;
-  colorAttachment.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-  colorAttachment.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-  colorAttachment.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-  colorAttachment.clearValue.color = {{0.02f, 0.025f, 0.03f, 1.0f}};
-  VkRenderingAttachmentInfo depthAttachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
-  depthAttachment.imageView = depth;
-  depthAttachment.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
-  depthAttachment.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-  depthAttachment.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-  depthAttachment.clearValue.depthStencil = {1.0f, 0};
-  VkRenderingInfo rendering{VK_STRUCTURE_TYPE_RENDERING_INFO};
-  rendering.renderArea = {{0, 0}, extent};
-  rendering.layerCount = 1;
-  rendering.colorAttachmentCount = 1;
-  rendering.pColorAttachments = &colorAttachment;
-  rendering.pDepthAttachment = &depthAttachment;
-  vkCmdBeginRendering(cmd, &rendering);
-  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.layout, 0, 1, &r.set, 0, nullptr);
   const VkShaderStageFlags pushStages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT |
                                         (ctx.tessellation ? VK_SHADER_STAGE_TESSELLATION_CONTROL_BIT |
                                                                 VK_SHADER_STAGE_TESSELLATION_EVALUATION_BIT
                                                           : 0);
-  for (const View& view : views) {
+  for (size_t i = 0; i < views.size(); ++i) {
+    const View& view = views[i];
     checkModeSupported(ctx, view.mode);
+    if (i > 0) {
+      // The views share the attachments: order this view's writes after the previous view's.
+      imageBarrier(cmd, colorImage, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                   VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                   VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                   VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
+      const VkPipelineStageFlags2 depthStages =
+          VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
+      imageBarrier(cmd, depthImage, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL,
+                   VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, depthStages, VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
+                   depthStages,
+                   VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
+    }
+    // Each view is its own rendering instance, cleared over its own rectangle, so its timestamps
+    // enclose its work: lavapipe rasterises a rendering instance's draws when the instance ends.
     uint32_t pass = timePassBegin(cmd, timer);
+    VkRenderingAttachmentInfo colorAttachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+    colorAttachment.imageView = color;
+    colorAttachment.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    colorAttachment.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    colorAttachment.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+    colorAttachment.clearValue.color = {{0.02f, 0.025f, 0.03f, 1.0f}};
+    VkRenderingAttachmentInfo depthAttachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+    depthAttachment.imageView = depth;
+    depthAttachment.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+    depthAttachment.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    depthAttachment.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+    depthAttachment.clearValue.depthStencil = {1.0f, 0};
+    VkRenderingInfo rendering{VK_STRUCTURE_TYPE_RENDERING_INFO};
+    rendering.renderArea = view.rect;
+    rendering.layerCount = 1;
+    rendering.colorAttachmentCount = 1;
+    rendering.pColorAttachments = &colorAttachment;
+    rendering.pDepthAttachment = &depthAttachment;
+    vkCmdBeginRendering(cmd, &rendering);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.layout, 0, 1, &r.set, 0, nullptr);
     VkViewport vp{float(view.rect.offset.x), float(view.rect.offset.y), float(view.rect.extent.width),
                   float(view.rect.extent.height), 0.0f, 1.0f};
     vkCmdSetViewport(cmd, 0, 1, &vp);
@@ -425,9 +440,9 @@ void recordViews(VkCommandBuffer cmd, const Context& ctx, Renderer& r, const Sce
       for (uint32_t first = 0; first < mesh.indexCount; first += batch)
         vkCmdDrawIndexed(cmd, std::min(batch, mesh.indexCount - first), 1, first, 0, 0);
     }
+    vkCmdEndRendering(cmd);
     timePassEnd(cmd, timer, pass);
   }
-  vkCmdEndRendering(cmd);
 }
 
 } // namespace vkdemo

@@ -74,8 +74,8 @@ void checkModeSupported(const Context& ctx, RenderMode mode);
 
 // Records the views into colour/depth (both already in attachment layouts), one timed pass each.
 void recordViews(VkCommandBuffer cmd, const Context& ctx, Renderer& renderer, const SceneGpu& scene,
-                 const std::vector<View>& views, const RenderSettings& settings, VkImageView color,
-                 VkImageView depth, VkExtent2D extent, GpuTimer& timer);
+                 const std::vector<View>& views, const RenderSettings& settings, VkImage colorImage,
+                 VkImageView color, VkImage depthImage, VkImageView depth, GpuTimer& timer);
 
 // Patches per draw call for displacement at `maxLevel`: lavapipe silently drops output when one
 // draw generates more than 2^16 tessellated vertices, so (patches)·(level + 1)² stays below it.
