@@ -266,6 +266,8 @@ TEST_F(NormalsGpu, Image16384MatchesCpuAcrossBands) {
   }
   // Band boundaries inside the image must be among the checked rows.
   for (int b : boundaries) {
-    if (b > 0 && b < N) EXPECT_TRUE(sampled.count(b - 1) && sampled.count(b)) << "boundary " << b;
+    if (b > 0 && b < N) {
+      EXPECT_TRUE(sampled.count(b - 1) && sampled.count(b)) << "boundary " << b;
+    }
   }
 }
