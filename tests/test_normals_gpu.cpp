@@ -253,7 +253,7 @@ TEST_F(NormalsGpu, Image16384MatchesCpuAcrossBands) {
       if (wanted(r))
         sampled[r].assign(static_cast<const uint8_t*>(texels) + size_t(r - row0) * N * 4,
                           static_cast<const uint8_t*>(texels) + size_t(r - row0 + 1) * N * 4);
-  });
+  }, size_t(128) << 20); // the device-limit band size, not the smaller default
   double gpuSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(lastRow1, N);
   EXPECT_EQ(stats.bands, 9);

@@ -44,8 +44,8 @@ struct NormalMapStats {
 
 // Whole image, band by band so that any size fits the device's buffer limits: each band is
 // computed and handed to `sink(row0, row1, texels)` before the next starts; memory stays at
-// the field plus two band buffers. `maxBandBytes` (0: the device limit, at most 128 MiB)
-// bounds each band buffer; tests lower it to exercise banding.
+// the field plus two band buffers. `maxBandBytes` (0: 16 MiB; never more than the device's
+// maxStorageBufferRange) bounds each band buffer; tests change it to exercise banding.
 NormalMapStats computeNormalMapGpu(const Context& ctx, NormalMapPass& pass, const HeightField& field,
                                    const NormalMapSettings& settings, Encoding encoding,
                                    const std::function<void(int, int, const void*)>& sink,
