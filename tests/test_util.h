@@ -87,11 +87,12 @@ inline std::string shellQuote(const std::string& s) {
 
 // Runs the built vkdemo with `args`; stdout through the pipe, stderr through a file so the two
 // cannot be confused.
-inline RunResult runVkdemo(const std::vector<std::string>& args) {
+// `cwd`: the folder to run in (default: the test's own).
+inline RunResult runVkdemo(const std::vector<std::string>& args, const std::string& cwd = "") {
   static int counter = 0;
   auto errPath = std::filesystem::temp_directory_path() /
                  ("vkdemo-stderr-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + ".txt");
-  std::string command = shellQuote(VKDEMO_BINARY);
+  std::string command = (cwd.empty() ? "" : "cd " + shellQuote(cwd) + " && ") + shellQuote(VKDEMO_BINARY);
   for (const auto& a : args) command += " " + shellQuote(a);
   command += " 2>" + shellQuote(errPath.string());
   RunResult r;

@@ -15,11 +15,10 @@ VKAPI_ATTR VkBool32 VKAPI_CALL debugCallback(VkDebugUtilsMessageSeverityFlagBits
                                              const VkDebugUtilsMessengerCallbackDataEXT* data, void* user) {
   auto* ctx = static_cast<Context*>(user);
   if (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) {
-    ctx->validationErrors++;
-    std::fprintf(stderr, "validation error: %s\n", data->pMessage);
+    // Print the first few; the count at the end of the run says how many there were.
+    if (ctx->validationErrors++ < 5) std::fprintf(stderr, "validation error: %s\n", data->pMessage);
   } else if (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) {
-    ctx->validationWarnings++;
-    std::fprintf(stderr, "validation warning: %s\n", data->pMessage);
+    if (ctx->validationWarnings++ < 5) std::fprintf(stderr, "validation warning: %s\n", data->pMessage);
   }
   return VK_FALSE;
 }

@@ -23,9 +23,10 @@ void uploadMesh(const Context& ctx, GpuMesh& gpu, const Mesh& mesh) {
 
 // Level 0 of `image` is in TRANSFER_DST_OPTIMAL; blits each level from the one above and leaves
 // every level SHADER_READ_ONLY_OPTIMAL for the fragment and tessellation stages.
-void generateMips(VkCommandBuffer cmd, const Image& image) {
-  const VkPipelineStageFlags2 readers = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT |
-                                        VK_PIPELINE_STAGE_2_TESSELLATION_EVALUATION_SHADER_BIT;
+void generateMips(VkCommandBuffer cmd, const Context& ctx, const Image& image) {
+  const VkPipelineStageFlags2 readers =
+      VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT |
+      (ctx.tessellation ? VK_PIPELINE_STAGE_2_TESSELLATION_EVALUATION_SHADER_BIT : VK_PIPELINE_STAGE_2_NONE);
   int32_t w = int32_t(image.width), h = int32_t(image.height);
   for (uint32_t level = 1; level < image.mipLevels; ++level) {
     imageBarrier(cmd, image.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
@@ -160,7 +161,7 @@ void createSceneGpu(const Context& ctx, SceneGpu& gpu, const BuiltinScene& scene
   copyBufferToLevel0(cmd, albedoStage, gpu.albedo);
   copyBufferToLevel0(cmd, heightStage, gpu.height);
   copyBufferToLevel0(cmd, computeOut, gpu.normal);
-  for (Image* image : {&gpu.albedo, &gpu.height, &gpu.normal}) generateMips(cmd, *image);
+  for (Image* image : {&gpu.albedo, &gpu.height, &gpu.normal}) generateMips(cmd, ctx, *image);
   timePassEnd(cmd, timer, uploadPass);
   submitAndWait(ctx, cmd);
   auto times = readGpuTimes(ctx, timer);

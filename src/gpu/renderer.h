@@ -18,7 +18,8 @@ constexpr int kRenderModeCount = 7;
 const char* toString(RenderMode mode);
 
 struct RenderSettings {
-  float heightScale = 0.05f;        // relief depth D, world units, shared by every mode
+  // Relief depth D in world units, shared by every mode: a fifth of a cobble's width (0.125).
+  float heightScale = 0.025f;
   glm::vec2 layers{8.0f, 48.0f};    // steep / pom: min, max layers (by view angle)
   bool shadows = false;             // pom self-shadowing
   float tessLevel = 0.0f;           // displacement: fixed level, 0 = adaptive
