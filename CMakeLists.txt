@@ -17,7 +17,6 @@ find_package(glm REQUIRED)
 # which exists only when libopencv-dev happens to be installed.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
-find_package(TinyGLTF REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(Threads REQUIRED)

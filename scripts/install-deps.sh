@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# Every Debian 12 package vkdemo's build and tests need (run as root, or with sudo).
+set -euo pipefail
+export DEBIAN_FRONTEND=noninteractive
+apt-get update
+apt-get install -y --no-install-recommends \
+  ca-certificates cmake g++ make pkg-config \
+  libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslang-tools spirv-tools \
+  libglm-dev libopenimageio-dev openimageio-tools libcli11-dev libtbb-dev libgtest-dev \
+  fonts-dejavu-core
