@@ -2,27 +2,45 @@
 // layers until it passes below the height field. The layer count grows toward grazing angles
 // between min and max layers. Steep parallax stops at the first layer below the surface;
 // POM interpolates between the last two layers to place the hit between them.
-// All reads use the gradients of the unshifted uv (dx, dy), taken before the loop: inside the
-// loop implicit derivatives are undefined, and the shifted uv's derivatives jump at every relief
-// edge, which picks the wrong mip level there (shimmer).
+// All reads use one mip level, chosen from the gradients of the unshifted uv (dx, dy) before the
+// loop: inside the loop implicit derivatives are undefined, and the shifted uv's derivatives jump
+// at every relief edge, which picks the wrong level there (shimmer). A fixed level is also far
+// cheaper per read than textureGrad, which recomputes it.
+// The layer count follows the view angle between min and max layers, and never exceeds the
+// number of texels (at that level) the ray crosses: more layers than texels find nothing new,
+// which keeps distant, minified relief cheap.
 
 struct ReliefHit {
   vec2 uv;
   float depth; // in units of D
 };
 
+float reliefLod(vec2 dx, vec2 dy) {
+  vec2 texels = vec2(length(dx), length(dy)) * frame.relief.z;
+  return max(log2(max(texels.x, texels.y)), 0.0);
+}
+
+float depthAtLod(vec2 uv, float lod) { return 1.0 - textureLod(heightMap, uv, lod).r; }
+
+float layerCount(vec2 shiftUv, float cosAngle, float lod) {
+  float byAngle = mix(frame.layers.y, frame.layers.x, clamp(cosAngle, 0.0, 1.0));
+  float texelsCrossed = length(shiftUv) * frame.relief.z * exp2(-lod);
+  return clamp(min(byAngle, ceil(texelsCrossed) + 1.0), frame.layers.x, frame.layers.y);
+}
+
 ReliefHit marchRelief(vec2 uv, vec3 viewTs, vec2 dx, vec2 dy, bool refine) {
   // Clamp |V.z|: at grazing angles the ray would otherwise cross many tiles in one layer.
   float vz = max(viewTs.z, frame.relief.w);
-  float layers = mix(frame.layers.y, frame.layers.x, clamp(viewTs.z, 0.0, 1.0));
-  float layerDepth = 1.0 / layers;
   // Texture offset of the whole ray from depth 0 to depth D.
   vec2 totalShift = tangentToUv(-viewTs.xy / vz * reliefDepth());
+  float lod = reliefLod(dx, dy);
+  float layers = layerCount(totalShift, viewTs.z, lod);
+  float layerDepth = 1.0 / layers;
   vec2 stepUv = totalShift * layerDepth;
 
   vec2 cur = uv;
   float curDepth = 0.0;
-  float mapDepth = depthAt(cur, dx, dy);
+  float mapDepth = depthAtLod(cur, lod);
   vec2 prev = cur;
   float prevDepth = 0.0, prevMap = mapDepth;
   int maxSteps = int(frame.layers.y) + 1;
@@ -32,7 +50,7 @@ ReliefHit marchRelief(vec2 uv, vec3 viewTs, vec2 dx, vec2 dy, bool refine) {
     prevMap = mapDepth;
     cur += stepUv;
     curDepth += layerDepth;
-    mapDepth = depthAt(cur, dx, dy);
+    mapDepth = depthAtLod(cur, lod);
   }
   if (!refine) return ReliefHit(cur, curDepth);
   // The ray is above the surface at prev and below it at cur: intersect the two segments.
@@ -49,9 +67,11 @@ float reliefShadow(ReliefHit hit, vec3 lightTs, vec2 dx, vec2 dy) {
   if (lightTs.z <= 0.0) return 0.0;
   if (hit.depth <= 0.0) return 1.0;
   float lz = max(lightTs.z, frame.relief.w);
-  float layers = mix(frame.layers.y, frame.layers.x, clamp(lightTs.z, 0.0, 1.0));
+  vec2 shift = tangentToUv(lightTs.xy / lz * reliefDepth()) * hit.depth; // from the hit up to depth 0
+  float lod = reliefLod(dx, dy);
+  float layers = layerCount(shift, lightTs.z, lod);
   float stepDepth = hit.depth / layers;
-  vec2 stepUv = tangentToUv(lightTs.xy / lz * reliefDepth()) * stepDepth;
+  vec2 stepUv = shift / layers;
   float shadow = 0.0;
   vec2 p = hit.uv;
   float rayDepth = hit.depth;
@@ -59,7 +79,7 @@ float reliefShadow(ReliefHit hit, vec3 lightTs, vec2 dx, vec2 dy) {
   for (int i = 1; i <= steps; ++i) {
     p += stepUv;
     rayDepth -= stepDepth;
-    float above = rayDepth - depthAt(p, dx, dy); // > 0: relief above the ray
+    float above = rayDepth - depthAtLod(p, lod); // > 0: relief above the ray
     shadow = max(shadow, above * 12.0 * (1.0 - float(i) / float(steps + 1)));
   }
   return 1.0 - clamp(shadow, 0.0, 1.0);

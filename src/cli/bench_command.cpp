@@ -205,8 +205,10 @@ Runner addBenchCommand(CLI::App& app) {
   normals->add_option("--reps", n->reps, "Repetitions (median reported)")->check(CLI::Range(1, 100));
   normals->add_flag("!--no-end-to-end", n->endToEnd, "Skip the PNG-to-PNG comparison with OpenCV");
   addDeviceOptions(*normals, n->device);
-  return [n, normals] {
+  Runner render = addBenchRenderCommand(*bench);
+  return [n, normals, render] {
     if (normals->parsed()) benchNormals(*n);
+    render();
   };
 }
 
