@@ -19,13 +19,23 @@ layout(location = 1) out vec3 outNormal;
 layout(location = 2) out vec4 outTangent;
 layout(location = 3) out vec2 outUv;
 
+// The mip level of the height read: level 0 for a fixed tessellation level (the reference);
+// for adaptive tessellation the level whose texels are as far apart as the generated vertices
+// (edge-px pixels), so distant relief does not alias into noise. It depends on the vertex's
+// position only, never on its patch, so both patches along an edge move its vertices alike.
+float heightLod(vec3 p) {
+  if (frame.tess.x > 0.0) return 0.0;
+  float worldPerPixel = distance(frame.cameraPos.xyz, p) * frame.tess.w;
+  float texelsPerVertex = worldPerPixel * frame.tess.y * frame.relief.z / frame.relief.y;
+  return max(log2(texelsPerVertex), 0.0);
+}
+
 void main() {
   vec3 w = gl_TessCoord;
   vec3 p = w.x * inWorldPos[0] + w.y * inWorldPos[1] + w.z * inWorldPos[2];
   vec3 n = normalize(w.x * inNormal[0] + w.y * inNormal[1] + w.z * inNormal[2]);
   vec2 uv = w.x * inUv[0] + w.y * inUv[1] + w.z * inUv[2];
-  // Level 0 always: a level that varied per patch would move shared-edge vertices differently.
-  float h = textureLod(heightMap, uv, 0.0).r;
+  float h = textureLod(heightMap, uv, heightLod(p)).r;
   p += n * (frame.relief.x * (h - 1.0));
   outWorldPos = p;
   outNormal = n;

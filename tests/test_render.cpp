@@ -148,6 +148,30 @@ TEST_F(RenderTest, ApproximationLadderAgainstDisplacement) {
   EXPECT_LT(error["normal"], error["diffuse"]);
 }
 
+// POM self-shadowing only ever darkens, and with a low light it darkens the relief visibly.
+TEST_F(RenderTest, PomShadowsOnlyDarken) {
+  RenderSettings lit;
+  lit.view.light = {-40.0f, 15.0f};
+  RenderSettings shadowed = lit;
+  shadowed.shadows = true;
+  auto a = render("pom", lit), b = render("pom", shadowed);
+  auto mask = erode(coverage(a), 2);
+  double darker = 0;
+  int brighter = 0;
+  for (size_t i = 0; i < mask.size(); ++i) {
+    if (!mask[i]) continue;
+    for (int c = 0; c < 3; ++c) {
+      int d = int(a[4 * i + c]) - int(b[4 * i + c]);
+      darker += d;
+      brighter += d < -1;
+    }
+  }
+  darker /= 3.0 * double(count(mask));
+  std::printf("shadows darken the relief by %.2f / 255 on average; %d channels brighter\n", darker, brighter);
+  EXPECT_GT(darker, 1.0);
+  EXPECT_EQ(brighter, 0);
+}
+
 // lavapipe drops tessellated output silently when one draw makes too many vertices, and cracks
 // would show the background through the surface: inside the scene's silhouette, displacement
 // must cover every pixel that normal mapping covers, at the adaptive default and the maximum level.

@@ -10,6 +10,7 @@ using Runner = std::function<void()>;
 
 Runner addNormalsCommand(CLI::App& app);
 Runner addDevicesCommand(CLI::App& app);
+Runner addMaterialCommand(CLI::App& app);
 Runner addBenchCommand(CLI::App& app);
 Runner addBenchRenderCommand(CLI::App& bench); // `bench render`, registered by addBenchCommand
 

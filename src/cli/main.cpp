@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   std::vector<vkdemo::Runner> runners = {
       vkdemo::addNormalsCommand(app),
       vkdemo::addDevicesCommand(app),
+      vkdemo::addMaterialCommand(app),
       vkdemo::addBenchCommand(app),
   };
   try {
