@@ -3,16 +3,25 @@
 #include <vulkan/vulkan.hpp>
 #include <vulkan/vulkan_to_string.hpp>
 
+#include <cctype>
 #include <filesystem>
 
 namespace vkdemo {
 
-const char* vkResultName(VkResult result) {
-  // vulkan_to_string.hpp names results without the VK_ prefix ("ErrorOutOfHostMemory"); keep
-  // one string per value alive so callers get a stable pointer.
-  static thread_local std::string name;
-  name = vk::to_string(static_cast<vk::Result>(result));
-  return name.c_str();
+std::string vkResultName(VkResult result) {
+  // vulkan_to_string.hpp spells results in C++ style ("ErrorOutOfHostMemory", "SuboptimalKHR");
+  // turn that back into the C enumerant people search for: VK_ERROR_OUT_OF_HOST_MEMORY.
+  std::string cpp = vk::to_string(static_cast<vk::Result>(result));
+  if (cpp.rfind("invalid", 0) == 0) return "unknown VkResult";
+  std::string name = "VK_";
+  for (size_t i = 0; i < cpp.size(); ++i) {
+    char c = cpp[i];
+    bool boundary = i > 0 && std::isupper(static_cast<unsigned char>(c)) &&
+                    (std::islower(static_cast<unsigned char>(cpp[i - 1])) || std::isdigit(static_cast<unsigned char>(cpp[i - 1])));
+    if (boundary) name += '_';
+    name += char(std::toupper(static_cast<unsigned char>(c)));
+  }
+  return name;
 }
 
 void throwVulkanError(VkResult result, const char* call, const char* file, int line) {

@@ -8,7 +8,8 @@
 
 namespace vkdemo {
 
-const char* vkResultName(VkResult result);
+// "VK_ERROR_OUT_OF_DEVICE_MEMORY" for VK_ERROR_OUT_OF_DEVICE_MEMORY.
+std::string vkResultName(VkResult result);
 
 struct VulkanError : std::runtime_error {
   VkResult result;
