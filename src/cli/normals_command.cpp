@@ -95,10 +95,13 @@ NormalsTimes runNormals(const NormalsOptions& o, bool quiet) {
   ImageFileWriter writer(o.output, field.width, field.height, 3, fileType);
   const size_t stride = bytesPerTexel(encoding);
   // Bands are written as they come; the alpha of the RGBA texels is skipped by the stride.
+  // Progress on a terminal for jobs that take seconds (tens of megatexels), never in logs or pipes.
+  const bool progress = !quiet && isatty(STDERR_FILENO) && size_t(field.width) * field.height >= (size_t(1) << 24);
   auto sink = [&](int row0, int row1, const void* texels) {
     auto t0 = Clock::now();
     writer.writeRows(row0, row1, texels, stride);
     times.encodeMs += msBetween(t0, Clock::now());
+    if (progress) std::fprintf(stderr, "\rnormals: %3d%% (%d of %d rows)", int(100.0 * row1 / field.height), row1, field.height);
   };
 
   auto computeStart = Clock::now();
@@ -130,6 +133,7 @@ NormalsTimes runNormals(const NormalsOptions& o, bool quiet) {
     session.checkValidation();
   }
   times.computeWallMs = msBetween(computeStart, Clock::now()) - times.encodeMs;
+  if (progress) std::fprintf(stderr, "\n");
   auto t0 = Clock::now();
   writer.commit();
   times.encodeMs += msBetween(t0, Clock::now());
