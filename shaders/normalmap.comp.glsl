@@ -24,11 +24,15 @@ layout(constant_id = 3) const bool ALIGNED = true;
 layout(push_constant) uniform PushBlock { NormalMapParams params; };
 
 // A band of rows, with NORMALMAP_HALO rows above and below already edge-resolved by the host.
-// Two views of each buffer: vec4s for the aligned path, scalars for the other.
-layout(std430, binding = NORMALMAP_BINDING_HEIGHTS) readonly buffer Heights4 { vec4 heights4[]; };
-layout(std430, binding = NORMALMAP_BINDING_HEIGHTS) readonly buffer Heights { float heights[]; };
-layout(std430, binding = NORMALMAP_BINDING_NORMALS) writeonly buffer Normals4 { uvec4 normals4[]; };
-layout(std430, binding = NORMALMAP_BINDING_NORMALS) writeonly buffer Normals { uint normals[]; };
+// Texel buffers, not SSBOs: llvmpipe turns an SSBO access with a per-lane address into a loop
+// over the SIMD lanes with a bounds-check branch per lane and component, while a texel fetch is
+// one vector gather per component and an image store one branch per lane for a whole texel.
+// Two views of each buffer: 4 × 32 bits for the aligned path (four heights, or four packed
+// RGBA8 texels, per element), 32 bits for the other.
+layout(binding = NORMALMAP_BINDING_HEIGHTS4) uniform samplerBuffer heights4;
+layout(binding = NORMALMAP_BINDING_HEIGHTS) uniform samplerBuffer heights;
+layout(binding = NORMALMAP_BINDING_NORMALS4, rgba32ui) uniform writeonly uimageBuffer normals4;
+layout(binding = NORMALMAP_BINDING_NORMALS, r32ui) uniform writeonly uimageBuffer normals;
 
 const int RADIUS = FILTER == FILTER_CENTRAL4 ? 2 : 1;
 const bool SMOOTHED = FILTER == FILTER_SOBEL || FILTER == FILTER_SCHARR;
@@ -41,46 +45,46 @@ int wrapColumn(int x, int n) {
   return m < n ? m : period - 1 - m;
 }
 
+// wrapColumn for x in [−2, n + 2) when n ≥ 4 (the aligned path): selects instead of the
+// divisions, which llvmpipe does lane by lane.
+int wrapNear(int x, int n) {
+  if (WRAP == WRAP_REPEAT) return x < 0 ? x + n : (x >= n ? x - n : x);
+  if (WRAP == WRAP_CLAMP) return clamp(x, 0, n - 1);
+  return x < 0 ? -1 - x : (x >= n ? 2 * n - 1 - x : x);
+}
+
 uvec4 quantize(vec4 c, float maxValue) { return uvec4(floor(clamp(c, 0.0, 1.0) * maxValue + 0.5)); }
 
 uint x0; // first of this invocation's columns
 
-// Columns x0 … x0+3 of input row `row`.
-vec4 loadMid(uint row) {
-  if (ALIGNED) return heights4[(row * params.width + x0) >> 2];
-  vec4 v;
-  for (int k = 0; k < 4; ++k) v[k] = heights[row * params.width + uint(wrapColumn(int(x0) + k, int(params.width)))];
-  return v;
+// Height at column x (any integer, edge-addressed) of input row `row`.
+float heightAt(uint row, int x) {
+  int n = int(params.width);
+  return texelFetch(heights, int(row * params.width) + (ALIGNED ? wrapNear(x, n) : wrapColumn(x, n))).x;
 }
 
-// Columns x0−4 … x0−1 (left) and x0+4 … x0+7 (right) of input row `row`, whose middle is `mid`.
-void loadSides(uint row, vec4 mid, out vec4 left, out vec4 right) {
-  uint width = params.width;
-  if (ALIGNED) {
-    uint q = (row * width + x0) >> 2, rowStart = (row * width) >> 2, rowEnd = rowStart + (width >> 2);
-    bool first = x0 == 0, last = x0 + 4 == width;
-    // At the row's ends the neighbour vec4 is the other end (repeat) or comes from `mid` (clamp, mirror).
-    left = heights4[first ? (WRAP == WRAP_REPEAT ? rowEnd - 1 : q) : q - 1];
-    right = heights4[last ? (WRAP == WRAP_REPEAT ? rowStart : q) : q + 1];
-    if (WRAP == WRAP_CLAMP) {
-      left = first ? vec4(mid.x) : left;
-      right = last ? vec4(mid.w) : right;
-    } else if (WRAP == WRAP_MIRROR) {
-      left = first ? mid.wzyx : left;
-      right = last ? mid.wzyx : right;
-    }
-  } else {
-    uint base = row * width;
-    for (int k = 0; k < 4; ++k) {
-      left[k] = heights[base + uint(wrapColumn(int(x0) + k - 4, int(width)))];
-      right[k] = heights[base + uint(wrapColumn(int(x0) + k + 4, int(width)))];
-    }
+// Columns x0 … x0+3 of input row `row`.
+vec4 loadMid(uint row) {
+  if (ALIGNED) return texelFetch(heights4, int((row * params.width + x0) >> 2));
+  int x = int(x0);
+  return vec4(heightAt(row, x), heightAt(row, x + 1), heightAt(row, x + 2), heightAt(row, x + 3));
+}
+
+// The taps outside x0 … x0+3 of input row `row`: left = columns (x0−2, x0−1), right = (x0+4, x0+5).
+// Only the ones the filter uses are fetched (a 3×3 kernel or central difference reaches one column out).
+void loadSides(uint row, out vec2 left, out vec2 right) {
+  int x = int(x0);
+  left = vec2(0.0, heightAt(row, x - 1));
+  right = vec2(heightAt(row, x + 4), 0.0);
+  if (RADIUS == 2) {
+    left.x = heightAt(row, x - 2);
+    right.y = heightAt(row, x + 5);
   }
 }
 
 // Heights at columns x+1 and x−1 (x = x0 … x0+3) of a row given as left, mid, right.
-vec4 plus1(vec4 l, vec4 m, vec4 r) { return vec4(m.yzw, r.x); }
-vec4 minus1(vec4 l, vec4 m, vec4 r) { return vec4(l.w, m.xyz); }
+vec4 plus1(vec2 l, vec4 m, vec2 r) { return vec4(m.yzw, r.x); }
+vec4 minus1(vec2 l, vec4 m, vec2 r) { return vec4(l.y, m.xyz); }
 
 void store(uint r, uvec4 a, uvec4 b, uvec4 c, uvec4 d) {
   // a … d: the uints of texels x0 … x0+3 in OUTPUT's layout (1, 2 or 4 uints a texel; the unused tail ignored).
@@ -89,21 +93,21 @@ void store(uint r, uvec4 a, uvec4 b, uvec4 c, uvec4 d) {
   if (ALIGNED) {
     uint q = texel * words / 4;
     if (OUTPUT == OUTPUT_RGBA8) {
-      normals4[q] = uvec4(a.x, b.x, c.x, d.x);
+      imageStore(normals4, int(q), uvec4(a.x, b.x, c.x, d.x));
     } else if (OUTPUT == OUTPUT_RGBA16) {
-      normals4[q] = uvec4(a.xy, b.xy);
-      normals4[q + 1] = uvec4(c.xy, d.xy);
+      imageStore(normals4, int(q), uvec4(a.xy, b.xy));
+      imageStore(normals4, int(q + 1), uvec4(c.xy, d.xy));
     } else {
-      normals4[q] = a;
-      normals4[q + 1] = b;
-      normals4[q + 2] = c;
-      normals4[q + 3] = d;
+      imageStore(normals4, int(q), a);
+      imageStore(normals4, int(q + 1), b);
+      imageStore(normals4, int(q + 2), c);
+      imageStore(normals4, int(q + 3), d);
     }
   } else {
     uvec4 t[4] = uvec4[4](a, b, c, d);
     for (uint k = 0; k < 4; ++k) {
       if (x0 + k >= params.width) break;
-      for (uint w = 0; w < words; ++w) normals[(texel + k) * words + w] = t[k][w];
+      for (uint w = 0; w < words; ++w) imageStore(normals, int((texel + k) * words + w), uvec4(t[k][w]));
     }
   }
 }
@@ -118,13 +122,13 @@ void main() {
   // Window of the rows around the current one (slot 2 = current row). Middles always;
   // the 3×3 kernels also keep each row's x−1 and x+1 (lo, hi).
   vec4 mid[5], lo[5], hi[5];
-  vec4 l, r;
+  vec2 l, r;
   // Input row of output row `row` at offset d is row + d + HALO.
   for (int d = -RADIUS; d < RADIUS; ++d) {
     uint row = row0 + uint(d + NORMALMAP_HALO);
     mid[d + 2] = loadMid(row);
     if (SMOOTHED) {
-      loadSides(row, mid[d + 2], l, r);
+      loadSides(row, l, r);
       lo[d + 2] = minus1(l, mid[d + 2], r);
       hi[d + 2] = plus1(l, mid[d + 2], r);
     }
@@ -137,11 +141,11 @@ void main() {
     uint entering = row + uint(RADIUS + NORMALMAP_HALO);
     mid[s] = loadMid(entering);
     if (SMOOTHED) {
-      loadSides(entering, mid[s], l, r);
+      loadSides(entering, l, r);
       lo[s] = minus1(l, mid[s], r);
       hi[s] = plus1(l, mid[s], r);
     } else {
-      loadSides(row + uint(NORMALMAP_HALO), mid[2], l, r); // only the current row's taps go across
+      loadSides(row + uint(NORMALMAP_HALO), l, r); // only the current row's taps go across
     }
 
     vec4 gx, gRow; // gRow: derivative down the rows
@@ -149,7 +153,7 @@ void main() {
       gx = (plus1(l, mid[2], r) - minus1(l, mid[2], r)) * 0.5;
       gRow = (mid[3] - mid[1]) * 0.5;
     } else if (FILTER == FILTER_CENTRAL4) {
-      vec4 plus2 = vec4(mid[2].zw, r.xy), minus2 = vec4(l.zw, mid[2].xy);
+      vec4 plus2 = vec4(mid[2].zw, r), minus2 = vec4(l, mid[2].xy);
       // Differences first, as the CPU reference does: a flat field gives exactly 0.
       gx = (8.0 * (plus1(l, mid[2], r) - minus1(l, mid[2], r)) - (plus2 - minus2)) * (1.0 / 12.0);
       gRow = (8.0 * (mid[3] - mid[1]) - (mid[4] - mid[0])) * (1.0 / 12.0);

@@ -34,8 +34,12 @@ using glm::mat4;
 #define OUTPUT_RGBA16 1  // two uints per texel, RGBA16 packed
 #define OUTPUT_RGBA32F 2 // four floats per texel
 
-#define NORMALMAP_BINDING_HEIGHTS 0
-#define NORMALMAP_BINDING_NORMALS 1
+// Texel buffers over the band's two buffers: heights as RGBA32F (four columns an element) and
+// R32F; normals as RGBA32UI (four packed words an element) and R32UI.
+#define NORMALMAP_BINDING_HEIGHTS4 0
+#define NORMALMAP_BINDING_HEIGHTS 1
+#define NORMALMAP_BINDING_NORMALS4 2
+#define NORMALMAP_BINDING_NORMALS 3
 
 // Push constants. The band's height buffer holds `rows + 2*NORMALMAP_HALO` rows of `width`
 // floats: the host resolves vertical edge addressing when it fills the halo rows.

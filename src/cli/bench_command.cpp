@@ -27,6 +27,7 @@ struct BenchNormalsOptions {
   int size = 4096;
   int reps = 7;
   bool endToEnd = true;
+  bool cpu = true;
   DeviceOptions device;
 };
 
@@ -68,9 +69,9 @@ double timeKernel(const Context& ctx, NormalMapPass& pass, const HeightField& fi
                   Encoding encoding, int reps) {
   Buffer heights, normals;
   createBuffer(ctx, heights, size_t(field.width) * (field.height + 2 * NORMALMAP_HALO) * 4,
-               VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::Upload);
+               kNormalMapHeightsUsage, MemoryUse::Upload);
   createBuffer(ctx, normals, size_t(field.width) * field.height * bytesPerTexel(encoding),
-               VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::Readback);
+               kNormalMapNormalsUsage, MemoryUse::Readback);
   fillHeightBand(field, 0, field.height, settings.wrap, static_cast<float*>(heights.mapped));
   flushBuffer(ctx, heights);
   VkDescriptorSet set = allocateNormalMapSet(ctx, pass, heights, normals);
@@ -93,7 +94,7 @@ double timeKernel(const Context& ctx, NormalMapPass& pass, const HeightField& fi
   submitAndWait(ctx, cmd);
   double ms = median(readGpuTimes(ctx, timer));
   destroyGpuTimer(ctx, timer);
-  vkFreeDescriptorSets(ctx.device, pass.pool, 1, &set);
+  freeNormalMapSet(ctx, pass, set);
   destroyBuffer(ctx, normals);
   destroyBuffer(ctx, heights);
   return ms;
@@ -131,7 +132,7 @@ void benchNormals(const BenchNormalsOptions& o) {
       s.filter = f;
       double gpu = timeKernel(ctx, pass, field, s, e, o.reps);
       double floorMs = double(texels * (4 + bytesPerTexel(e))) / bandwidth * 1e3;
-      double cpu = timeCpu(field, s, e, o.reps);
+      double cpu = o.cpu ? timeCpu(field, s, e, o.reps) : 0.0;
       std::printf("%-9s %-6s %10.2f %10.0f %10.2f %10.1f %10.1f\n", toString(f), e == Encoding::Unorm8 ? "8-bit" : "16-bit",
                   gpu, double(texels) / (gpu * 1e3), floorMs, gpu / floorMs, cpu);
     }
@@ -204,6 +205,7 @@ Runner addBenchCommand(CLI::App& app) {
   normals->add_option("--size", n->size, "Square image size")->check(CLI::Range(16, 16384));
   normals->add_option("--reps", n->reps, "Repetitions (median reported)")->check(CLI::Range(1, 100));
   normals->add_flag("!--no-end-to-end", n->endToEnd, "Skip the PNG-to-PNG comparison with OpenCV");
+  normals->add_flag("!--no-cpu", n->cpu, "Skip the --cpu reference column (prints 0)");
   addDeviceOptions(*normals, n->device);
   Runner render = addBenchRenderCommand(*bench);
   return [n, normals, render] {

@@ -45,12 +45,14 @@ double msSince(std::chrono::steady_clock::time_point t0) {
 
 void createNormalMapPass(const Context& ctx, NormalMapPass& pass) {
   pass.module = loadShader(ctx, "normalmap.comp");
-  VkDescriptorSetLayoutBinding bindings[2] = {
-      {NORMALMAP_BINDING_HEIGHTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
-      {NORMALMAP_BINDING_NORMALS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
+  VkDescriptorSetLayoutBinding bindings[4] = {
+      {NORMALMAP_BINDING_HEIGHTS4, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
+      {NORMALMAP_BINDING_HEIGHTS, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
+      {NORMALMAP_BINDING_NORMALS4, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
+      {NORMALMAP_BINDING_NORMALS, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
   };
   VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-  setInfo.bindingCount = 2;
+  setInfo.bindingCount = 4;
   setInfo.pBindings = bindings;
   VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &setInfo, nullptr, &pass.setLayout));
   VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(shader::NormalMapParams)};
@@ -60,17 +62,20 @@ void createNormalMapPass(const Context& ctx, NormalMapPass& pass) {
   layoutInfo.pushConstantRangeCount = 1;
   layoutInfo.pPushConstantRanges = &push;
   VK_CHECK(vkCreatePipelineLayout(ctx.device, &layoutInfo, nullptr, &pass.layout));
-  VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 16};
+  VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 16},
+                                   {VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, 16}};
   VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
   poolInfo.flags = VK_DESCRIPTOR_POOL_CREATE_FREE_DESCRIPTOR_SET_BIT;
   poolInfo.maxSets = 8;
-  poolInfo.poolSizeCount = 1;
-  poolInfo.pPoolSizes = &size;
+  poolInfo.poolSizeCount = 2;
+  poolInfo.pPoolSizes = sizes;
   VK_CHECK(vkCreateDescriptorPool(ctx.device, &poolInfo, nullptr, &pass.pool));
 }
 
 void destroyNormalMapPass(const Context& ctx, NormalMapPass& pass) {
   for (auto& [key, pipeline] : pass.pipelines) vkDestroyPipeline(ctx.device, pipeline, nullptr);
+  for (auto& [set, views] : pass.views)
+    for (VkBufferView view : views) vkDestroyBufferView(ctx.device, view, nullptr);
   vkDestroyDescriptorPool(ctx.device, pass.pool, nullptr);
   vkDestroyPipelineLayout(ctx.device, pass.layout, nullptr);
   vkDestroyDescriptorSetLayout(ctx.device, pass.setLayout, nullptr);
@@ -106,18 +111,51 @@ VkDescriptorSet allocateNormalMapSet(const Context& ctx, NormalMapPass& pass, co
   alloc.pSetLayouts = &pass.setLayout;
   VkDescriptorSet set;
   VK_CHECK(vkAllocateDescriptorSets(ctx.device, &alloc, &set));
-  VkDescriptorBufferInfo infos[2] = {{heights.buffer, 0, VK_WHOLE_SIZE}, {normals.buffer, 0, VK_WHOLE_SIZE}};
-  VkWriteDescriptorSet writes[2]{};
-  for (int i = 0; i < 2; ++i) {
+  // Views of whole elements: 16-byte ones for the aligned path, 4-byte ones for the other.
+  struct ViewSpec {
+    uint32_t binding;
+    VkDescriptorType type;
+    const Buffer* buffer;
+    VkFormat format;
+    VkDeviceSize elementBytes;
+  };
+  const ViewSpec specs[4] = {
+      {NORMALMAP_BINDING_HEIGHTS4, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, &heights, VK_FORMAT_R32G32B32A32_SFLOAT, 16},
+      {NORMALMAP_BINDING_HEIGHTS, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, &heights, VK_FORMAT_R32_SFLOAT, 4},
+      {NORMALMAP_BINDING_NORMALS4, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, &normals, VK_FORMAT_R32G32B32A32_UINT, 16},
+      {NORMALMAP_BINDING_NORMALS, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, &normals, VK_FORMAT_R32_UINT, 4},
+  };
+  std::array<VkBufferView, 4> views{};
+  VkWriteDescriptorSet writes[4]{};
+  for (int i = 0; i < 4; ++i) {
+    const ViewSpec& v = specs[i];
+    VkDeviceSize elements = v.buffer->size / v.elementBytes;
+    if (elements == 0 || elements > ctx.properties.limits.maxTexelBufferElements)
+      throw std::runtime_error("normal-map buffer of " + std::to_string(v.buffer->size) +
+                               " bytes: outside the device's texel buffer limits");
+    VkBufferViewCreateInfo viewInfo{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+    viewInfo.buffer = v.buffer->buffer;
+    viewInfo.format = v.format;
+    viewInfo.range = elements * v.elementBytes;
+    VK_CHECK(vkCreateBufferView(ctx.device, &viewInfo, nullptr, &views[i]));
     writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     writes[i].dstSet = set;
-    writes[i].dstBinding = i == 0 ? NORMALMAP_BINDING_HEIGHTS : NORMALMAP_BINDING_NORMALS;
+    writes[i].dstBinding = v.binding;
     writes[i].descriptorCount = 1;
-    writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-    writes[i].pBufferInfo = &infos[i];
+    writes[i].descriptorType = v.type;
+    writes[i].pTexelBufferView = &views[i];
   }
-  vkUpdateDescriptorSets(ctx.device, 2, writes, 0, nullptr);
+  vkUpdateDescriptorSets(ctx.device, 4, writes, 0, nullptr);
+  pass.views[set] = views;
   return set;
+}
+
+void freeNormalMapSet(const Context& ctx, NormalMapPass& pass, VkDescriptorSet set) {
+  VK_CHECK(vkFreeDescriptorSets(ctx.device, pass.pool, 1, &set));
+  if (auto it = pass.views.find(set); it != pass.views.end()) {
+    for (VkBufferView view : it->second) vkDestroyBufferView(ctx.device, view, nullptr);
+    pass.views.erase(it);
+  }
 }
 
 void recordNormalMap(VkCommandBuffer cmd, const Context& ctx, NormalMapPass& pass, VkDescriptorSet set,
@@ -145,22 +183,25 @@ NormalMapStats computeNormalMapGpu(const Context& ctx, NormalMapPass& pass, cons
                                    const std::function<void(int, int, const void*)>& sink, size_t maxBandBytes) {
   // 16 MiB bands by default: reused band buffers stay mapped and warm, where one image-sized
   // buffer costs a first-touch page fault per 4 KiB (measured: +250 ms kernel, +100 ms upload at 4096²).
+  // The 4-byte views bound a band: at most maxTexelBufferElements words in either buffer.
   const size_t limit = std::min<size_t>(maxBandBytes ? maxBandBytes : size_t(16) << 20,
-                                        ctx.properties.limits.maxStorageBufferRange);
+                                        size_t(ctx.properties.limits.maxTexelBufferElements) * 4);
   const size_t outRowBytes = size_t(field.width) * bytesPerTexel(encoding);
   const size_t inRowBytes = size_t(field.width) * sizeof(float);
   if (outRowBytes > limit || inRowBytes * (1 + 2 * NORMALMAP_HALO) > limit)
     throw std::runtime_error("image is " + std::to_string(field.width) +
-                             " texels wide: one row exceeds the device's storage buffer limit");
+                             " texels wide: one row exceeds the device's texel buffer limit");
   // Rows a band can hold: the output band and the input band with its halo must each fit.
   size_t bandRows = std::min(limit / outRowBytes, limit / inRowBytes - 2 * NORMALMAP_HALO);
   bandRows = std::min<size_t>(bandRows, field.height);
   bandRows = std::min<size_t>(bandRows, size_t(ctx.properties.limits.maxComputeWorkGroupCount[1]) * NORMALMAP_ROWS);
 
   Buffer heights, normals;
-  createBuffer(ctx, heights, (bandRows + 2 * NORMALMAP_HALO) * inRowBytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+  // Rounded up to whole 16-byte elements so that the vec4 views are never empty (a 1×1 image).
+  auto padded = [](size_t bytes) { return (bytes + 15) / 16 * 16; };
+  createBuffer(ctx, heights, padded((bandRows + 2 * NORMALMAP_HALO) * inRowBytes), kNormalMapHeightsUsage,
                MemoryUse::Upload);
-  createBuffer(ctx, normals, bandRows * outRowBytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryUse::Readback);
+  createBuffer(ctx, normals, padded(bandRows * outRowBytes), kNormalMapNormalsUsage, MemoryUse::Readback);
   GpuTimer timer;
   createGpuTimer(ctx, timer, 1);
   NormalMapStats stats;
@@ -197,7 +238,7 @@ NormalMapStats computeNormalMapGpu(const Context& ctx, NormalMapPass& pass, cons
       stats.downloadMs += msSince(t0);
       stats.bands++;
     }
-    vkFreeDescriptorSets(ctx.device, pass.pool, 1, &set);
+    freeNormalMapSet(ctx, pass, set);
   } catch (...) {
     destroyGpuTimer(ctx, timer);
     destroyBuffer(ctx, normals);

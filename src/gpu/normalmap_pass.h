@@ -3,6 +3,7 @@
 #include "core/heightfield.h"
 #include "gpu/resources.h"
 
+#include <array>
 #include <functional>
 #include <map>
 #include <tuple>
@@ -16,7 +17,14 @@ struct NormalMapPass {
   VkDescriptorPool pool = VK_NULL_HANDLE;
   // One pipeline per (filter, wrap, encoding, width a multiple of 4), created on first use.
   std::map<std::tuple<GradientFilter, Wrap, Encoding, bool>, VkPipeline> pipelines;
+  // The texel-buffer views each descriptor set reads and writes through (freeNormalMapSet).
+  std::map<VkDescriptorSet, std::array<VkBufferView, 4>> views;
 };
+
+// Usage flags the band buffers need: the shader reads heights through uniform texel buffers and
+// writes normals through storage texel buffers (views over the buffers, no copies).
+constexpr VkBufferUsageFlags kNormalMapHeightsUsage = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
+constexpr VkBufferUsageFlags kNormalMapNormalsUsage = VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT;
 
 void createNormalMapPass(const Context& ctx, NormalMapPass& pass);
 void destroyNormalMapPass(const Context& ctx, NormalMapPass& pass);
@@ -24,8 +32,11 @@ void destroyNormalMapPass(const Context& ctx, NormalMapPass& pass);
 // `aligned`: the width is a multiple of 4, so the shader reads and writes whole vec4s.
 VkPipeline normalMapPipeline(const Context& ctx, NormalMapPass& pass, GradientFilter filter, Wrap wrap,
                              Encoding encoding, bool aligned);
+// `heights` and `normals`: created with kNormalMapHeightsUsage / kNormalMapNormalsUsage, at least
+// 16 bytes each, at most maxTexelBufferElements × 4 bytes. Free the set with freeNormalMapSet.
 VkDescriptorSet allocateNormalMapSet(const Context& ctx, NormalMapPass& pass, const Buffer& heights,
                                      const Buffer& normals);
+void freeNormalMapSet(const Context& ctx, NormalMapPass& pass, VkDescriptorSet set);
 
 // Records one dispatch over a band of `rows` output rows. `heights` holds rows + 2·NORMALMAP_HALO
 // rows (fillHeightBand); `normals` receives rows·width texels in `encoding`'s layout.
@@ -45,7 +56,7 @@ struct NormalMapStats {
 // Whole image, band by band so that any size fits the device's buffer limits: each band is
 // computed and handed to `sink(row0, row1, texels)` before the next starts; memory stays at
 // the field plus two band buffers. `maxBandBytes` (0: 16 MiB; never more than the device's
-// maxStorageBufferRange) bounds each band buffer; tests change it to exercise banding.
+// maxTexelBufferElements words) bounds each band buffer; tests change it to exercise banding.
 NormalMapStats computeNormalMapGpu(const Context& ctx, NormalMapPass& pass, const HeightField& field,
                                    const NormalMapSettings& settings, Encoding encoding,
                                    const std::function<void(int, int, const void*)>& sink,

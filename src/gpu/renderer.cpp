@@ -119,9 +119,9 @@ void createSceneGpu(const Context& ctx, SceneGpu& gpu, const BuiltinScene& scene
   Buffer albedoStage, heightStage, computeIn, computeOut;
   createBuffer(ctx, albedoStage, texels * 4, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUse::Upload);
   createBuffer(ctx, heightStage, texels * 2, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUse::Upload);
-  createBuffer(ctx, computeIn, size_t(size) * (size + 2 * NORMALMAP_HALO) * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+  createBuffer(ctx, computeIn, size_t(size) * (size + 2 * NORMALMAP_HALO) * 4, kNormalMapHeightsUsage,
                MemoryUse::Upload);
-  createBuffer(ctx, computeOut, texels * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+  createBuffer(ctx, computeOut, texels * 4, kNormalMapNormalsUsage | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                MemoryUse::DeviceOnly);
   std::memcpy(albedoStage.mapped, mat.albedo.data(), texels * 4);
   auto* h16 = static_cast<uint16_t*>(heightStage.mapped);
@@ -168,7 +168,7 @@ void createSceneGpu(const Context& ctx, SceneGpu& gpu, const BuiltinScene& scene
   gpu.normalMapMs = times[0];
   gpu.uploadMs = times[1];
   destroyGpuTimer(ctx, timer);
-  vkFreeDescriptorSets(ctx.device, normalPass.pool, 1, &set);
+  freeNormalMapSet(ctx, normalPass, set);
   for (Buffer* b : {&albedoStage, &heightStage, &computeIn, &computeOut}) destroyBuffer(ctx, *b);
 
   VkSamplerCreateInfo sampler{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
