@@ -75,7 +75,8 @@ struct FrameUniforms {
   // y: world size of one texture repeat, z: texture width in texels, w: minimum |V.z| for parallax
   vec4 relief;
   vec4 layers;     // x, y: min and max layers (steep, pom); z: 1 = pom self-shadowing
-  vec4 tess;       // x: fixed level (0 = adaptive), y: target edge length in px, z: max level
+  vec4 tess;       // x: fixed level (0 = adaptive), y: target edge length in px, z: max level,
+                   // w: world size of a pixel at unit distance (2 tan(fovY/2) / view height)
   vec4 viewport;   // xy: size of the view in pixels
 };
 

@@ -68,7 +68,8 @@ shader::FrameUniforms frameUniforms(const RenderSettings& s, const SceneGpu& sce
   u.lightDir = glm::vec4(directionFromAngles(s.view.light.x, s.view.light.y), 0.0f);
   u.relief = glm::vec4(s.heightScale, scene.tileWorldSize, float(scene.textureSize), 0.12f);
   u.layers = glm::vec4(s.layers.x, s.layers.y, s.shadows ? 1.0f : 0.0f, 0.0f);
-  u.tess = glm::vec4(s.tessLevel, s.edgePx, maxLevel, 0.0f);
+  u.tess = glm::vec4(s.tessLevel, s.edgePx, maxLevel,
+                     2.0f * std::tan(glm::radians(s.view.fovYDeg) * 0.5f) / float(viewSize.height));
   u.viewport = glm::vec4(float(viewSize.width), float(viewSize.height), 0.0f, 0.0f);
   return u;
 }
