@@ -3,9 +3,10 @@
 // Same arithmetic as vkdemo::normalMapCpu (src/core/heightfield.cpp), which the tests compare against.
 //
 // Each invocation does NORMALMAP_COLUMNS = 4 adjacent columns of NORMALMAP_ROWS rows, as vec4s:
-// on lavapipe every per-invocation load is a gather across the SIMD lanes, so one vec4 load in
-// place of four scalar ones is the main saving. The rows read stay in registers as the
-// invocation walks down, so each row costs three vec4 loads (left, middle, right) per 4 texels.
+// on lavapipe (llvmpipe) time goes almost entirely to memory operations, so the kernel does as
+// few as it can. The rows read stay in registers as the invocation walks down, so each row costs
+// one vec4 fetch (middle) and the one or two side taps per side the filter needs, per 4 texels;
+// each output row is one 16-byte store (8-bit) or two (16-bit) per 4 texels.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #include "shared.h"

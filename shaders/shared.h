@@ -16,10 +16,13 @@ using glm::mat4;
 
 // ---- normal map from a height field (normalmap.comp.glsl) ----------------------------
 // One invocation walks NORMALMAP_COLUMNS adjacent columns down NORMALMAP_ROWS rows, keeping
-// the rows it has read in registers: each new row costs three vec4 loads for four texels.
-#define NORMALMAP_GROUP_X 64
+// the rows it has read in registers: each new row costs one vec4 fetch and one or two side
+// taps for four texels. Measured on lavapipe at 4096²: 8 rows beat 16 by ~1.35× and 32 rows
+// were 1.5× slower than 16 (longer unrolled windows, likely spilled); 4 rows: no faster than 8.
+// 128-wide groups were a few % faster than 64 and ~8% faster than 16.
+#define NORMALMAP_GROUP_X 128
 #define NORMALMAP_COLUMNS 4
-#define NORMALMAP_ROWS 16
+#define NORMALMAP_ROWS 8
 
 #define FILTER_CENTRAL 0
 #define FILTER_CENTRAL4 1
