@@ -159,7 +159,7 @@ Runner addNormalsCommand(CLI::App& app) {
       "values (or --channel). 16-bit and float images keep their precision throughout.\n"
       "Output: linear RGB, c = 0.5 n + 0.5, OpenGL convention (+Y up the image) unless --convention directx.\n"
       "Any size the device's 2D limits allow (16384x16384 on lavapipe): the work is split into bands of rows\n"
-      "that fit the device's storage-buffer limit, so memory stays at about the image's own size.\n"
+      "that fit the device's texel-buffer limit, so memory stays at about the image's own size.\n"
       "Example: vkdemo normals height.png -o normal.png --strength 8");
   cmd->add_option("INPUT", o->input, "Height image (PNG 8/16-bit, EXR, TIFF, JPEG ... anything OpenImageIO reads)")
       ->required();
