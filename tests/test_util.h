@@ -28,9 +28,11 @@ protected:
     options.validate = true;
     createContext(ctx, options);
   }
+  // The count is read after the device and instance are gone: objects a test leaked and errors
+  // at destruction are reported then.
   void TearDown() override {
-    EXPECT_EQ(ctx.validationErrors.load(), 0) << "validation layer reported errors";
     destroyContext(ctx);
+    EXPECT_EQ(ctx.validationErrors.load(), 0) << "validation layer reported errors";
   }
 };
 

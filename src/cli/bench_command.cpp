@@ -138,7 +138,7 @@ void benchNormals(const BenchNormalsOptions& o) {
     }
   }
   destroyNormalMapPass(ctx, pass);
-  session.checkValidation();
+  session.finish();
 
   if (!o.endToEnd) return;
   // The whole command on a 16-bit PNG, next to the same job in OpenCV (read, Scharr, normalise,

@@ -69,7 +69,7 @@ void benchRender(BenchRenderOptions o) {
   if (scenePass.count(RenderMode::Displacement))
     std::printf(", displacement <= 8x normal (%.2fx)", scenePass[RenderMode::Displacement] / scenePass[RenderMode::Normal]);
   std::printf("\n");
-  session.checkValidation();
+  session.finish();
 }
 
 } // namespace

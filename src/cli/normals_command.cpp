@@ -130,7 +130,7 @@ NormalsTimes runNormals(const NormalsOptions& o, bool quiet) {
       throw;
     }
     destroyNormalMapPass(session.ctx(), pass);
-    session.checkValidation();
+    session.finish();
   }
   times.computeWallMs = msBetween(computeStart, Clock::now()) - times.encodeMs;
   if (progress) std::fprintf(stderr, "\n");

@@ -126,7 +126,7 @@ void runRender(RenderOptions o) {
   double normalMs = setup.scene.normalMapMs, uploadMs = setup.scene.uploadMs;
   float strength = setup.scene.normalStrength;
   destroyFrameSetup(ctx, setup);
-  session.checkValidation();
+  session.finish();
 
   if (o.mode == "compare") drawLabels(frame.rgba, int(width), int(height), views);
   writeRgba8(o.output, int(width), int(height), frame.rgba.data());

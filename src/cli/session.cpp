@@ -26,9 +26,13 @@ GpuSession::GpuSession(const DeviceOptions& options, bool wantTessellation) {
   }
 }
 
-GpuSession::~GpuSession() { destroyContext(ctx_); }
+GpuSession::~GpuSession() {
+  if (!finished_) destroyContext(ctx_);
+}
 
-void GpuSession::checkValidation() const {
+void GpuSession::finish() {
+  destroyContext(ctx_);
+  finished_ = true;
   if (int n = ctx_.validationErrors.load(); n > 0)
     throw std::runtime_error("the validation layer reported " + std::to_string(n) + " error(s) (printed above)");
 }

@@ -21,11 +21,13 @@ public:
   GpuSession(const GpuSession&) = delete;
   GpuSession& operator=(const GpuSession&) = delete;
   Context& ctx() { return ctx_; }
-  // Throws when the validation layer reported errors since the session began.
-  void checkValidation() const;
+  // Ends the session: destroys the device and instance first, so that objects left alive and
+  // errors at destruction are reported too, then throws if the validation layer reported any error.
+  void finish();
 
 private:
   Context ctx_;
+  bool finished_ = false;
 };
 
 } // namespace vkdemo

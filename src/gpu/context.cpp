@@ -53,7 +53,19 @@ int typeRank(VkPhysicalDeviceType t) {
   }
 }
 
-VkInstance createInstance(bool validate) {
+VkDebugUtilsMessengerCreateInfoEXT messengerInfo(Context* ctx) {
+  VkDebugUtilsMessengerCreateInfoEXT info{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+  info.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT;
+  info.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                     VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+  info.pfnUserCallback = debugCallback;
+  info.pUserData = ctx;
+  return info;
+}
+
+// `ctx` receives the messages of instance creation and destruction too (null: no validation).
+VkInstance createInstance(Context* ctx) {
+  const bool validate = ctx != nullptr;
   VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
   app.pApplicationName = "vkdemo";
   app.apiVersion = VK_API_VERSION_1_3;
@@ -67,6 +79,11 @@ VkInstance createInstance(bool validate) {
   VkValidationFeaturesEXT features{VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};
   features.enabledValidationFeatureCount = 1;
   features.pEnabledValidationFeatures = enables;
+  VkDebugUtilsMessengerCreateInfoEXT instanceMessenger{};
+  if (validate) {
+    instanceMessenger = messengerInfo(ctx);
+    features.pNext = &instanceMessenger;
+  }
   if (validate) {
     if (!hasLayer(kValidationLayer))
       throw std::runtime_error("--validate: VK_LAYER_KHRONOS_validation is not installed "
@@ -109,7 +126,7 @@ bool validationRequestedByEnvironment() {
 }
 
 std::vector<DeviceInfo> listDevices() {
-  VkInstance instance = createInstance(false);
+  VkInstance instance = createInstance(nullptr);
   std::vector<DeviceInfo> out;
   auto devices = physicalDevices(instance);
   for (size_t i = 0; i < devices.size(); ++i) {
@@ -126,14 +143,9 @@ std::vector<DeviceInfo> listDevices() {
 
 void createContext(Context& ctx, const ContextOptions& options) {
   bool validate = options.validate || validationRequestedByEnvironment();
-  ctx.instance = createInstance(validate);
+  ctx.instance = createInstance(validate ? &ctx : nullptr);
   if (validate) {
-    VkDebugUtilsMessengerCreateInfoEXT info{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
-    info.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT;
-    info.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
-                       VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
-    info.pfnUserCallback = debugCallback;
-    info.pUserData = &ctx;
+    VkDebugUtilsMessengerCreateInfoEXT info = messengerInfo(&ctx);
     auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
         vkGetInstanceProcAddr(ctx.instance, "vkCreateDebugUtilsMessengerEXT"));
     VK_CHECK(create(ctx.instance, &info, nullptr, &ctx.messenger));
@@ -190,7 +202,6 @@ void createContext(Context& ctx, const ContextOptions& options) {
   VkPhysicalDeviceFeatures enabled{};
   ctx.tessellation = options.wantTessellation && supported.tessellationShader;
   enabled.tessellationShader = ctx.tessellation;
-  enabled.fillModeNonSolid = supported.fillModeNonSolid;
 
   VkPhysicalDeviceVulkan13Features supported13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
   VkPhysicalDeviceFeatures2 features2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &supported13};
