@@ -32,10 +32,12 @@ float heightLod(vec3 p) {
 
 void main() {
   vec3 w = gl_TessCoord;
-  vec3 p = w.x * inWorldPos[0] + w.y * inWorldPos[1] + w.z * inWorldPos[2];
-  vec3 n = normalize(w.x * inNormal[0] + w.y * inNormal[1] + w.z * inNormal[2]);
-  vec2 uv = w.x * inUv[0] + w.y * inUv[1] + w.z * inUv[2];
-  float h = textureLod(heightMap, uv, heightLod(p)).r;
+  // precise: a vertex on an edge shared by two patches must come out bit-identical from both,
+  // which fused multiply-adds chosen differently per patch would break (cracks).
+  precise vec3 p = w.x * inWorldPos[0] + w.y * inWorldPos[1] + w.z * inWorldPos[2];
+  precise vec3 n = normalize(w.x * inNormal[0] + w.y * inNormal[1] + w.z * inNormal[2]);
+  precise vec2 uv = w.x * inUv[0] + w.y * inUv[1] + w.z * inUv[2];
+  precise float h = textureLod(heightMap, uv, heightLod(p)).r;
   p += n * (frame.relief.x * (h - 1.0));
   outWorldPos = p;
   outNormal = n;

@@ -75,7 +75,8 @@ struct FrameUniforms {
   vec4 cameraPos;  // xyz: world position of the eye
   vec4 lightDir;   // xyz: unit vector toward the light (world)
   // x: relief depth D in world units (the surface is the mesh moved by D·(h − 1) along N),
-  // y: world size of one texture repeat, z: texture width in texels, w: minimum |V.z| for parallax
+  // y: world size of one texture repeat, z: texture width in texels,
+  // w: smallest view/light cosine steep, pom and shadows divide by (kMinViewCosine)
   vec4 relief;
   vec4 layers;     // x, y: min and max layers (steep, pom); z: 1 = pom self-shadowing
   vec4 tess;       // x: fixed level (0 = adaptive), y: target edge length in px, z: max level,

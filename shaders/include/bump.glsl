@@ -3,7 +3,7 @@
 // difference never straddles less than one texel of the level it reads (no noise when minified).
 vec3 bumpNormal(vec2 uv, vec2 dx, vec2 dy) {
   float size = frame.relief.z;
-  float lod = max(textureQueryLod(heightMap, uv).x, 0.0);
+  float lod = reliefLod(dx, dy);
   float step = exp2(lod) / size;
   float hs = textureLod(heightMap, uv + vec2(step, 0.0), lod).r - textureLod(heightMap, uv - vec2(step, 0.0), lod).r;
   float ht = textureLod(heightMap, uv + vec2(0.0, step), lod).r - textureLod(heightMap, uv - vec2(0.0, step), lod).r;

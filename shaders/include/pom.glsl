@@ -15,17 +15,13 @@ struct ReliefHit {
   float depth; // in units of D
 };
 
-float reliefLod(vec2 dx, vec2 dy) {
-  vec2 texels = vec2(length(dx), length(dy)) * frame.relief.z;
-  return max(log2(max(texels.x, texels.y)), 0.0);
-}
-
 float depthAtLod(vec2 uv, float lod) { return 1.0 - textureLod(heightMap, uv, lod).r; }
 
+// A whole number, so that `layers` steps of 1/layers reach exactly from one end to the other.
 float layerCount(vec2 shiftUv, float cosAngle, float lod) {
   float byAngle = mix(frame.layers.y, frame.layers.x, clamp(cosAngle, 0.0, 1.0));
   float texelsCrossed = length(shiftUv) * frame.relief.z * exp2(-lod);
-  return clamp(min(byAngle, ceil(texelsCrossed) + 1.0), frame.layers.x, frame.layers.y);
+  return ceil(clamp(min(byAngle, ceil(texelsCrossed) + 1.0), frame.layers.x, frame.layers.y));
 }
 
 ReliefHit marchRelief(vec2 uv, vec3 viewTs, vec2 dx, vec2 dy, bool refine) {

@@ -10,3 +10,10 @@ float depthAt(vec2 uv, vec2 dx, vec2 dy) { return 1.0 - textureGrad(heightMap, u
 
 // A tangent-space offset (world units) as a texture-coordinate offset.
 vec2 tangentToUv(vec2 t) { return vec2(t.x, -t.y) / tileSize(); }
+
+// Mip level of the height texture for the unshifted uv's derivatives (isotropic, like the
+// sampler's own choice), computed once so reads inside loops need no derivatives.
+float reliefLod(vec2 dx, vec2 dy) {
+  vec2 texels = vec2(length(dx), length(dy)) * frame.relief.z;
+  return max(log2(max(texels.x, texels.y)), 0.0);
+}

@@ -9,17 +9,18 @@ void createFrameSetup(const Context& ctx, FrameSetup& s, const BuiltinScene& sce
   createOffscreenTarget(ctx, s.target, width, height); // first: it validates the size
   createNormalMapPass(ctx, s.normalPass);
   createSceneGpu(ctx, s.scene, scene, heightScale, s.normalPass);
-  createRenderer(ctx, s.renderer, s.scene, kOffscreenColorFormat, kDepthFormat);
+  createRenderer(ctx, s.renderer, s.scene, kOffscreenColorFormat, s.target.depth.format);
   createGpuTimer(ctx, s.timer, 8);
 }
 
 void destroyFrameSetup(const Context& ctx, FrameSetup& s) {
   vkDeviceWaitIdle(ctx.device);
+  // Each destroy accepts parts never created, so a setup that failed half-way cleans up too.
   destroyGpuTimer(ctx, s.timer);
-  if (s.renderer.layout) destroyRenderer(ctx, s.renderer);
-  if (s.scene.sampler) destroySceneGpu(ctx, s.scene);
-  if (s.normalPass.module) destroyNormalMapPass(ctx, s.normalPass);
-  if (s.target.color.image) destroyOffscreenTarget(ctx, s.target);
+  destroyRenderer(ctx, s.renderer);
+  destroySceneGpu(ctx, s.scene);
+  destroyNormalMapPass(ctx, s.normalPass);
+  destroyOffscreenTarget(ctx, s.target);
 }
 
 std::vector<View> viewsForMode(const std::string& mode, VkExtent2D extent) {

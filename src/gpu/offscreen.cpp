@@ -6,6 +6,12 @@
 
 namespace vkdemo {
 
+VkFormat chooseDepthFormat(const Context& ctx) {
+  return formatSupports(ctx, VK_FORMAT_D32_SFLOAT, VK_FORMAT_FEATURE_DEPTH_STENCIL_ATTACHMENT_BIT)
+             ? VK_FORMAT_D32_SFLOAT
+             : VK_FORMAT_X8_D24_UNORM_PACK32;
+}
+
 void createOffscreenTarget(const Context& ctx, OffscreenTarget& t, uint32_t width, uint32_t height) {
   const auto& limits = ctx.properties.limits;
   if (width == 0 || height == 0) throw std::runtime_error("--size: width and height must be at least 1");
@@ -16,7 +22,7 @@ void createOffscreenTarget(const Context& ctx, OffscreenTarget& t, uint32_t widt
                              std::to_string(maxW) + "x" + std::to_string(maxH));
   createImage(ctx, t.color, width, height, kOffscreenColorFormat,
               VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
-  createImage(ctx, t.depth, width, height, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT);
+  createImage(ctx, t.depth, width, height, chooseDepthFormat(ctx), VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT);
   createBuffer(ctx, t.readback, size_t(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Readback);
   t.extent = {width, height};
 }

@@ -13,7 +13,8 @@ struct OffscreenTarget {
 };
 
 constexpr VkFormat kOffscreenColorFormat = VK_FORMAT_R8G8B8A8_SRGB; // shaders write linear light
-constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
+// D32_SFLOAT, or X8_D24 where it is not a depth attachment format (Vulkan requires one of the two).
+VkFormat chooseDepthFormat(const Context& ctx);
 
 // Throws a clear error when the size is zero or beyond the device's framebuffer limits.
 void createOffscreenTarget(const Context& ctx, OffscreenTarget& target, uint32_t width, uint32_t height);

@@ -2,6 +2,8 @@
 
 #include "shared.h"
 
+#include <glm/gtc/packing.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -60,13 +62,17 @@ void copyBufferToLevel0(VkCommandBuffer cmd, const Buffer& src, const Image& dst
   vkCmdCopyBufferToImage(cmd, src.buffer, dst.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
 }
 
+// Steep, POM and their shadows divide by the view (or light) direction's cosine to the normal;
+// clamping it caps a ray's texture shift at D / 0.12 (about 8 D) at grazing angles.
+constexpr float kMinViewCosine = 0.12f;
+
 shader::FrameUniforms frameUniforms(const RenderSettings& s, const SceneGpu& scene, VkExtent2D viewSize,
                                     float maxLevel) {
   shader::FrameUniforms u{};
   u.viewProj = viewProjection(s.view, float(viewSize.width) / float(viewSize.height));
   u.cameraPos = glm::vec4(cameraPosition(s.view), 1.0f);
   u.lightDir = glm::vec4(directionFromAngles(s.view.light.x, s.view.light.y), 0.0f);
-  u.relief = glm::vec4(s.heightScale, scene.tileWorldSize, float(scene.textureSize), 0.12f);
+  u.relief = glm::vec4(s.heightScale, scene.tileWorldSize, float(scene.textureSize), kMinViewCosine);
   u.layers = glm::vec4(s.layers.x, s.layers.y, s.shadows ? 1.0f : 0.0f, 0.0f);
   u.tess = glm::vec4(s.tessLevel, s.edgePx, maxLevel,
                      2.0f * std::tan(glm::radians(s.view.fovYDeg) * 0.5f) / float(viewSize.height));
@@ -94,8 +100,47 @@ uint32_t patchesPerDraw(float maxLevel) {
   return std::max<uint32_t>(1, 65535u / ((level + 1) * (level + 1)));
 }
 
+namespace {
+
+// What createSceneGpu needs only while it uploads; released on every path, errors included.
+struct SceneStaging {
+  const Context& ctx;
+  NormalMapPass& normalPass;
+  Buffer albedo, height, computeIn, computeOut;
+  VkDescriptorSet set = VK_NULL_HANDLE;
+  GpuTimer timer;
+  ~SceneStaging() {
+    destroyGpuTimer(ctx, timer);
+    if (set) freeNormalMapSet(ctx, normalPass, set);
+    for (Buffer* b : {&albedo, &height, &computeIn, &computeOut}) destroyBuffer(ctx, *b);
+  }
+};
+
+// R16_UNORM keeps the heights' 16 bits, but linear filtering and blits of it are optional in
+// Vulkan; R16_SFLOAT has both everywhere (and 11 bits of mantissa, enough for a fallback).
+VkFormat heightTextureFormat(const Context& ctx) {
+  const VkFormatFeatureFlags needed = VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT | VK_FORMAT_FEATURE_BLIT_SRC_BIT |
+                                      VK_FORMAT_FEATURE_BLIT_DST_BIT | VK_FORMAT_FEATURE_TRANSFER_DST_BIT;
+  return formatSupports(ctx, VK_FORMAT_R16_UNORM, needed) ? VK_FORMAT_R16_UNORM : VK_FORMAT_R16_SFLOAT;
+}
+
+void fillScene(const Context& ctx, SceneGpu& gpu, const BuiltinScene& scene, float heightScale, NormalMapPass& normalPass);
+
+} // namespace
+
 void createSceneGpu(const Context& ctx, SceneGpu& gpu, const BuiltinScene& scene, float heightScale,
                     NormalMapPass& normalPass) {
+  try {
+    fillScene(ctx, gpu, scene, heightScale, normalPass);
+  } catch (...) {
+    destroySceneGpu(ctx, gpu); // every destroy below accepts what was never created
+    throw;
+  }
+}
+
+namespace {
+
+void fillScene(const Context& ctx, SceneGpu& gpu, const BuiltinScene& scene, float heightScale, NormalMapPass& normalPass) {
   const Material& mat = scene.material;
   const uint32_t size = uint32_t(mat.size);
   gpu.textureSize = mat.size;
@@ -112,37 +157,41 @@ void createSceneGpu(const Context& ctx, SceneGpu& gpu, const BuiltinScene& scene
   const VkImageUsageFlags usage =
       VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
   createImage(ctx, gpu.albedo, size, size, VK_FORMAT_R8G8B8A8_SRGB, usage, mips);
-  createImage(ctx, gpu.height, size, size, VK_FORMAT_R16_UNORM, usage, mips);
+  const VkFormat heightFormat = heightTextureFormat(ctx);
+  createImage(ctx, gpu.height, size, size, heightFormat, usage, mips);
   createImage(ctx, gpu.normal, size, size, VK_FORMAT_R8G8B8A8_UNORM, usage, mips);
 
   // Staging: albedo bytes, 16-bit heights for sampling, float heights (with halo) for the compute pass.
   const size_t texels = size_t(size) * size;
-  Buffer albedoStage, heightStage, computeIn, computeOut;
-  createBuffer(ctx, albedoStage, texels * 4, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUse::Upload);
-  createBuffer(ctx, heightStage, texels * 2, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUse::Upload);
-  createBuffer(ctx, computeIn, size_t(size) * (size + 2 * NORMALMAP_HALO) * 4, kNormalMapHeightsUsage,
+  SceneStaging stage{ctx, normalPass};
+  createBuffer(ctx, stage.albedo, texels * 4, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUse::Upload);
+  createBuffer(ctx, stage.height, texels * 2, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUse::Upload);
+  createBuffer(ctx, stage.computeIn, size_t(size) * (size + 2 * NORMALMAP_HALO) * 4, kNormalMapHeightsUsage,
                MemoryUse::Upload);
-  createBuffer(ctx, computeOut, texels * 4, kNormalMapNormalsUsage | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+  createBuffer(ctx, stage.computeOut, texels * 4, kNormalMapNormalsUsage | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                MemoryUse::DeviceOnly);
-  std::memcpy(albedoStage.mapped, mat.albedo.data(), texels * 4);
-  auto* h16 = static_cast<uint16_t*>(heightStage.mapped);
-  for (size_t i = 0; i < texels; ++i) h16[i] = uint16_t(std::clamp(mat.height[i], 0.0f, 1.0f) * 65535.0f + 0.5f);
+  std::memcpy(stage.albedo.mapped, mat.albedo.data(), texels * 4);
+  auto* h16 = static_cast<uint16_t*>(stage.height.mapped);
+  for (size_t i = 0; i < texels; ++i) {
+    float h = std::clamp(mat.height[i], 0.0f, 1.0f);
+    h16[i] = heightFormat == VK_FORMAT_R16_UNORM ? uint16_t(h * 65535.0f + 0.5f) : uint16_t(glm::packHalf1x16(h));
+  }
   HeightField field{mat.size, mat.size, 32, mat.height};
-  fillHeightBand(field, 0, mat.size, Wrap::Repeat, static_cast<float*>(computeIn.mapped));
-  for (Buffer* b : {&albedoStage, &heightStage, &computeIn}) flushBuffer(ctx, *b);
+  fillHeightBand(field, 0, mat.size, Wrap::Repeat, static_cast<float*>(stage.computeIn.mapped));
+  for (Buffer* b : {&stage.albedo, &stage.height, &stage.computeIn}) flushBuffer(ctx, *b);
 
   NormalMapSettings settings;
   settings.strength = gpu.normalStrength;
   settings.filter = GradientFilter::Central4; // float heights: the most accurate kernel
   settings.wrap = Wrap::Repeat;               // the material tiles
-  VkDescriptorSet set = allocateNormalMapSet(ctx, normalPass, computeIn, computeOut);
+  stage.set = allocateNormalMapSet(ctx, normalPass, stage.computeIn, stage.computeOut);
 
-  GpuTimer timer;
+  GpuTimer& timer = stage.timer;
   createGpuTimer(ctx, timer, 2);
   VkCommandBuffer cmd = beginOneShot(ctx);
   resetGpuTimer(cmd, timer);
   uint32_t computePass = timePassBegin(cmd, timer);
-  recordNormalMap(cmd, ctx, normalPass, set, size, size, settings, Encoding::Unorm8);
+  recordNormalMap(cmd, ctx, normalPass, stage.set, size, size, settings, Encoding::Unorm8);
   timePassEnd(cmd, timer, computePass);
   // The compute shader's writes must land before the copy into the texture reads them.
   VkBufferMemoryBarrier2 toCopy{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER_2};
@@ -151,7 +200,7 @@ void createSceneGpu(const Context& ctx, SceneGpu& gpu, const BuiltinScene& scene
   toCopy.dstStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
   toCopy.dstAccessMask = VK_ACCESS_2_TRANSFER_READ_BIT;
   toCopy.srcQueueFamilyIndex = toCopy.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  toCopy.buffer = computeOut.buffer;
+  toCopy.buffer = stage.computeOut.buffer;
   toCopy.size = VK_WHOLE_SIZE;
   VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
   dep.bufferMemoryBarrierCount = 1;
@@ -159,18 +208,15 @@ void createSceneGpu(const Context& ctx, SceneGpu& gpu, const BuiltinScene& scene
   vkCmdPipelineBarrier2(cmd, &dep);
 
   uint32_t uploadPass = timePassBegin(cmd, timer);
-  copyBufferToLevel0(cmd, albedoStage, gpu.albedo);
-  copyBufferToLevel0(cmd, heightStage, gpu.height);
-  copyBufferToLevel0(cmd, computeOut, gpu.normal);
+  copyBufferToLevel0(cmd, stage.albedo, gpu.albedo);
+  copyBufferToLevel0(cmd, stage.height, gpu.height);
+  copyBufferToLevel0(cmd, stage.computeOut, gpu.normal);
   for (Image* image : {&gpu.albedo, &gpu.height, &gpu.normal}) generateMips(cmd, ctx, *image);
   timePassEnd(cmd, timer, uploadPass);
   submitAndWait(ctx, cmd);
   auto times = readGpuTimes(ctx, timer);
   gpu.normalMapMs = times[0];
   gpu.uploadMs = times[1];
-  destroyGpuTimer(ctx, timer);
-  freeNormalMapSet(ctx, normalPass, set);
-  for (Buffer* b : {&albedoStage, &heightStage, &computeIn, &computeOut}) destroyBuffer(ctx, *b);
 
   VkSamplerCreateInfo sampler{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
   sampler.magFilter = sampler.minFilter = VK_FILTER_LINEAR;
@@ -181,6 +227,8 @@ void createSceneGpu(const Context& ctx, SceneGpu& gpu, const BuiltinScene& scene
   // texels on steep relief; trilinear keeps every device's images alike for the golden tests.
   VK_CHECK(vkCreateSampler(ctx.device, &sampler, nullptr, &gpu.sampler));
 }
+
+} // namespace
 
 void destroySceneGpu(const Context& ctx, SceneGpu& gpu) {
   for (auto& m : gpu.meshes) {
@@ -196,11 +244,13 @@ void destroySceneGpu(const Context& ctx, SceneGpu& gpu) {
 
 namespace {
 
-VkPipeline createScenePipeline(const Context& ctx, const Renderer& r, RenderMode mode) {
+struct SceneShaders {
+  VkShaderModule vert = VK_NULL_HANDLE, frag = VK_NULL_HANDLE, tesc = VK_NULL_HANDLE, tese = VK_NULL_HANDLE;
+};
+
+VkPipeline createScenePipeline(const Context& ctx, const Renderer& r, const SceneShaders& shaders, RenderMode mode) {
   const bool tess = mode == RenderMode::Displacement;
-  VkShaderModule vert = loadShader(ctx, "scene.vert"), frag = loadShader(ctx, "scene.frag");
-  VkShaderModule tesc = tess ? loadShader(ctx, "displace.tesc") : VK_NULL_HANDLE;
-  VkShaderModule tese = tess ? loadShader(ctx, "displace.tese") : VK_NULL_HANDLE;
+  const VkShaderModule vert = shaders.vert, frag = shaders.frag, tesc = shaders.tesc, tese = shaders.tese;
 
   int32_t modeId = int32_t(mode); // RenderMode's order is MODE_* (shared.h)
   VkSpecializationMapEntry entry{0, 0, sizeof(int32_t)};
@@ -281,10 +331,7 @@ VkPipeline createScenePipeline(const Context& ctx, const Renderer& r, RenderMode
   info.pDynamicState = &dynamic;
   info.layout = r.layout;
   VkPipeline pipeline;
-  VkResult result = vkCreateGraphicsPipelines(ctx.device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline);
-  for (VkShaderModule m : {vert, frag, tesc, tese})
-    if (m) vkDestroyShaderModule(ctx.device, m, nullptr);
-  VK_CHECK(result);
+  VK_CHECK(vkCreateGraphicsPipelines(ctx.device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline));
   return pipeline;
 }
 
@@ -347,10 +394,23 @@ void createRenderer(const Context& ctx, Renderer& r, const SceneGpu& scene, VkFo
   vkUpdateDescriptorSets(ctx.device, 4, writes, 0, nullptr);
 
   // Every pipeline once per run, up front: never while recording a frame.
-  for (int m = 0; m < kRenderModeCount; ++m) {
-    if (RenderMode(m) == RenderMode::Displacement && !ctx.tessellation) continue;
-    r.pipelines[m] = createScenePipeline(ctx, r, RenderMode(m));
+  SceneShaders shaders;
+  try {
+    shaders.vert = loadShader(ctx, "scene.vert");
+    shaders.frag = loadShader(ctx, "scene.frag");
+    if (ctx.tessellation) {
+      shaders.tesc = loadShader(ctx, "displace.tesc");
+      shaders.tese = loadShader(ctx, "displace.tese");
+    }
+    for (int m = 0; m < kRenderModeCount; ++m) {
+      if (RenderMode(m) == RenderMode::Displacement && !ctx.tessellation) continue;
+      r.pipelines[m] = createScenePipeline(ctx, r, shaders, RenderMode(m));
+    }
+  } catch (...) {
+    for (VkShaderModule m : {shaders.vert, shaders.frag, shaders.tesc, shaders.tese}) vkDestroyShaderModule(ctx.device, m, nullptr);
+    throw;
   }
+  for (VkShaderModule m : {shaders.vert, shaders.frag, shaders.tesc, shaders.tese}) vkDestroyShaderModule(ctx.device, m, nullptr);
 }
 
 void destroyRenderer(const Context& ctx, Renderer& r) {
@@ -373,7 +433,8 @@ void recordViews(VkCommandBuffer cmd, const Context& ctx, Renderer& r, const Sce
                  const std::vector<View>& views, const RenderSettings& settings, VkImage colorImage, VkImageView color,
                  VkImage depthImage, VkImageView depth, GpuTimer& timer) {
   if (views.empty()) return;
-  // One uniform block serves every view: they share the camera and have the same size.
+  // One uniform block serves every view: they share the camera, and their sizes differ by at
+  // most a pixel (compare's odd-sized halves).
   const float maxLevel = settings.tessLevel > 0.0f
                              ? std::min(settings.tessLevel, float(ctx.properties.limits.maxTessellationGenerationLevel))
                              : float(ctx.properties.limits.maxTessellationGenerationLevel);
@@ -389,7 +450,6 @@ void recordViews(VkCommandBuffer cmd, const Context& ctx, Renderer& r, const Sce
                                                           : 0);
   for (size_t i = 0; i < views.size(); ++i) {
     const View& view = views[i];
-    checkModeSupported(ctx, view.mode);
     if (i > 0) {
       // The views share the attachments: order this view's writes after the previous view's.
       imageBarrier(cmd, colorImage, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,

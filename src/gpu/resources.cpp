@@ -20,10 +20,11 @@ uint32_t findMemoryType(const Context& ctx, uint32_t typeBits, VkMemoryPropertyF
 }
 
 VkDeviceMemory allocate(const Context& ctx, VkMemoryRequirements req, VkMemoryPropertyFlags required,
-                        VkMemoryPropertyFlags preferred) {
+                        VkMemoryPropertyFlags preferred, VkMemoryPropertyFlags* flags = nullptr) {
   VkMemoryAllocateInfo info{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
   info.allocationSize = req.size;
   info.memoryTypeIndex = findMemoryType(ctx, req.memoryTypeBits, required, preferred);
+  if (flags) *flags = ctx.memoryProperties.memoryTypes[info.memoryTypeIndex].propertyFlags;
   VkDeviceMemory memory;
   VK_CHECK(vkAllocateMemory(ctx.device, &info, nullptr, &memory));
   return memory;
@@ -50,7 +51,7 @@ void createBuffer(const Context& ctx, Buffer& buffer, VkDeviceSize size, VkBuffe
     preferred = VK_MEMORY_PROPERTY_HOST_CACHED_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
     break;
   }
-  buffer.memory = allocate(ctx, req, required, preferred);
+  buffer.memory = allocate(ctx, req, required, preferred, &buffer.memoryFlags);
   buffer.size = size;
   VK_CHECK(vkBindBufferMemory(ctx.device, buffer.buffer, buffer.memory, 0));
   if (use != MemoryUse::DeviceOnly) VK_CHECK(vkMapMemory(ctx.device, buffer.memory, 0, VK_WHOLE_SIZE, 0, &buffer.mapped));
@@ -77,6 +78,12 @@ void invalidateBuffer(const Context& ctx, const Buffer& buffer) {
   VK_CHECK(vkInvalidateMappedMemoryRanges(ctx.device, 1, &range));
 }
 
+bool formatSupports(const Context& ctx, VkFormat format, VkFormatFeatureFlags features) {
+  VkFormatProperties props;
+  vkGetPhysicalDeviceFormatProperties(ctx.physicalDevice, format, &props);
+  return (props.optimalTilingFeatures & features) == features;
+}
+
 uint32_t mipLevelsFor(uint32_t width, uint32_t height) {
   uint32_t levels = 1;
   for (uint32_t s = width > height ? width : height; s > 1; s >>= 1) ++levels;
@@ -100,7 +107,7 @@ void createImage(const Context& ctx, Image& image, uint32_t width, uint32_t heig
   vkGetImageMemoryRequirements(ctx.device, image.image, &req);
   image.memory = allocate(ctx, req, 0, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
   VK_CHECK(vkBindImageMemory(ctx.device, image.image, image.memory, 0));
-  bool depth = format == VK_FORMAT_D32_SFLOAT || format == VK_FORMAT_D24_UNORM_S8_UINT;
+  bool depth = format == VK_FORMAT_D32_SFLOAT || format == VK_FORMAT_X8_D24_UNORM_PACK32;
   VkImageViewCreateInfo view{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
   view.image = image.image;
   view.viewType = VK_IMAGE_VIEW_TYPE_2D;

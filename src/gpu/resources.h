@@ -15,6 +15,7 @@ struct Buffer {
   VkDeviceMemory memory = VK_NULL_HANDLE;
   VkDeviceSize size = 0;
   void* mapped = nullptr; // persistently mapped for Upload / Readback
+  VkMemoryPropertyFlags memoryFlags = 0; // of the memory type it got: tells whether flush/invalidate are needed
 };
 
 void createBuffer(const Context& ctx, Buffer& buffer, VkDeviceSize size, VkBufferUsageFlags usage, MemoryUse use);
@@ -36,6 +37,9 @@ void createImage(const Context& ctx, Image& image, uint32_t width, uint32_t heig
 void destroyImage(const Context& ctx, Image& image);
 
 uint32_t mipLevelsFor(uint32_t width, uint32_t height);
+
+// Whether optimal-tiling images of `format` have all of `features` on this device.
+bool formatSupports(const Context& ctx, VkFormat format, VkFormatFeatureFlags features);
 
 // Records an image layout transition with synchronization2 stage/access masks.
 void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
