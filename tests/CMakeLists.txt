@@ -12,7 +12,18 @@ add_dependencies(vkdemo_tests vkdemo)
 
 # Every test runs on lavapipe's CPU device with validation on (tests call the program or the
 # library with validation enabled; see tests/test_util.h). XDG_RUNTIME_DIR keeps the loader quiet.
-set(TEST_ENV "VK_ICD_FILENAMES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json;XDG_RUNTIME_DIR=/tmp;VKDEMO_VALIDATE=1")
+# The ICD file is named after the architecture (lvp_icd.x86_64.json, lvp_icd.aarch64.json ...).
+file(GLOB LAVAPIPE_ICDS /usr/share/vulkan/icd.d/lvp_icd.*.json)
+if(NOT LAVAPIPE_ICDS)
+  message(FATAL_ERROR "The tests run on lavapipe, and no /usr/share/vulkan/icd.d/lvp_icd.*.json was found: "
+                      "install the package mesa-vulkan-drivers")
+endif()
+# A multiarch system may have several: prefer this machine's own architecture.
+set(LAVAPIPE_ICD /usr/share/vulkan/icd.d/lvp_icd.${CMAKE_SYSTEM_PROCESSOR}.json)
+if(NOT EXISTS ${LAVAPIPE_ICD})
+  list(GET LAVAPIPE_ICDS 0 LAVAPIPE_ICD)
+endif()
+set(TEST_ENV "VK_ICD_FILENAMES=${LAVAPIPE_ICD};XDG_RUNTIME_DIR=/tmp;VKDEMO_VALIDATE=1")
 gtest_discover_tests(vkdemo_tests
   PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600
   DISCOVERY_TIMEOUT 60)

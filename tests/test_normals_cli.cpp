@@ -1,23 +1,28 @@
 // `vkdemo normals` end to end through the binary: files in, files out, errors.
 #include "core/heightfield.h"
 #include "core/test_fields.h"
-#include "test_util.h"
+#include "normals_test_util.h"
 
 #include <OpenImageIO/imageio.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <limits>
 
 using namespace vkdemo;
 using namespace vkdemo::test;
 
 namespace {
 
-// Writes `channels` interleaved values in [0, 1] as an image of `type`.
-void writeImage(const std::string& path, int w, int h, int channels, OIIO::TypeDesc type, const std::vector<float>& v) {
+// Writes `channels` interleaved values in [0, 1] as an image of `type`; in tiles of tile×tile
+// texels when `tile` is not 0 (TIFF and EXR).
+void writeImage(const std::string& path, int w, int h, int channels, OIIO::TypeDesc type, const std::vector<float>& v,
+                int tile = 0) {
   auto out = OIIO::ImageOutput::create(path);
   ASSERT_TRUE(out) << OIIO::geterror();
   OIIO::ImageSpec spec(w, h, channels, type);
+  spec.tile_width = spec.tile_height = tile;
   ASSERT_TRUE(out->open(path, spec)) << out->geterror();
   ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, v.data())) << out->geterror();
   out->close();
@@ -58,10 +63,14 @@ AngleStats fileError(const std::string& path, const SineField& sine, double stre
                         [&](int i, int j) { return sine.normalAtTexel(i, j, strength); });
 }
 
-void report(const char* what, const AngleStats& a) {
-  std::printf("%-44s mean %.5f deg  p99 %.5f deg  max %.5f deg\n", what, a.mean, a.p99, a.max);
-  ::testing::Test::RecordProperty(std::string(what) + " mean", std::to_string(a.mean));
-  ::testing::Test::RecordProperty(std::string(what) + " p99", std::to_string(a.p99));
+// Values in [0, 1) with no structure, so a texel read from the wrong place shows.
+std::vector<float> noise(size_t count, unsigned seed) {
+  std::vector<float> v(count);
+  for (auto& x : v) {
+    seed = seed * 1664525u + 1013904223u;
+    x = float(seed >> 8) / float(1u << 24);
+  }
+  return v;
 }
 
 void expectSuccess(const RunResult& r) {
@@ -138,6 +147,39 @@ TEST(NormalsCli, EightBitInputGivesEightBitOutputAndScharr) {
   expectSuccess(r);
   EXPECT_NE(r.out.find("scharr"), std::string::npos) << "default filter for an 8-bit input: " << r.out;
   EXPECT_EQ(readImage(dir.path("n8.png")).spec.format, OIIO::TypeDesc::UINT8);
+}
+
+// Tiled files (every mip-mapped EXR, many TIFFs) are read by tiles, and give the map the same
+// heights give from an untiled file. 4101 is not a multiple of the 16-texel tiles; readHeightField
+// reads 4 MiB bands of whole tile rows (1008 rows at one channel, 336 at three), so each file has
+// a band boundary inside the image and a last band that ends inside a tile row.
+TEST(NormalsCli, TiledTiffAndExrReadAsUntiled) {
+  TempDir dir;
+  const int W = 4101;
+  struct Case {
+    const char* tiled;
+    const char* untiled;
+    int height, channels;
+    OIIO::TypeDesc type;
+  };
+  const Case cases[] = {{"tiled.tif", "untiled.png", 700, 3, OIIO::TypeDesc::UINT16},
+                        {"tiled.exr", "untiled.exr", 1100, 1, OIIO::TypeDesc::FLOAT}};
+  for (const Case& c : cases) {
+    auto heights = noise(size_t(W) * c.height * c.channels, unsigned(c.height));
+    writeImage(dir.path(c.tiled), W, c.height, c.channels, c.type, heights, 16);
+    writeImage(dir.path(c.untiled), W, c.height, c.channels, c.type, heights);
+    auto tiledSpec = OIIO::ImageInput::open(dir.path(c.tiled))->spec();
+    ASSERT_EQ(tiledSpec.tile_width, 16) << c.tiled << " should be tiled";
+    for (const char* input : {c.tiled, c.untiled}) {
+      RunResult r = runVkdemo({"normals", dir.path(input), "-o", dir.path(std::string(input) + ".png")});
+      expectSuccess(r);
+    }
+    Image fromTiled = readImage(dir.path(std::string(c.tiled) + ".png"));
+    Image fromUntiled = readImage(dir.path(std::string(c.untiled) + ".png"));
+    EXPECT_EQ(fromTiled.spec.width, W);
+    EXPECT_EQ(fromTiled.spec.height, c.height);
+    EXPECT_TRUE(fromTiled.pixels == fromUntiled.pixels) << c.tiled << ": differs from the map of " << c.untiled;
+  }
 }
 
 // A colour image becomes heights by Rec. 709 luma of its stored values; --channel g picks green.
@@ -229,4 +271,76 @@ TEST(NormalsCli, BadInputFailsCleanly) {
       {{"normals", dir.path("good.png"), "-o", out, "--channel", "a"}, "good.png"},
   };
   for (const auto& c : cases) expectCleanFailure(dir, c, before);
+}
+
+// A NaN or infinite height has no gradient: refused with the texel named, not turned into a map.
+TEST(NormalsCli, NonFiniteHeightsFailCleanly) {
+  TempDir dir;
+  const int W = 8, H = 8;
+  std::vector<float> nan(W * H, 0.5f), inf(W * H, 0.5f);
+  nan[3 * W + 5] = std::numeric_limits<float>::quiet_NaN();
+  inf[6 * W + 2] = std::numeric_limits<float>::infinity();
+  writeImage(dir.path("nan.exr"), W, H, 1, OIIO::TypeDesc::FLOAT, nan);
+  writeImage(dir.path("inf.exr"), W, H, 1, OIIO::TypeDesc::FLOAT, inf);
+  const std::vector<std::string> before = dir.entries();
+  const std::string out = dir.path("out.png");
+  expectCleanFailure(dir, {{"normals", dir.path("nan.exr"), "-o", out}, "nan.exr: height is not a finite number at (5, 3)"},
+                     before);
+  expectCleanFailure(dir, {{"normals", dir.path("inf.exr"), "-o", out}, "inf.exr: height is not a finite number at (2, 6)"},
+                     before);
+  expectCleanFailure(dir, {{"normals", dir.path("inf.exr"), "-o", out, "--cpu"}, "inf.exr: height is not a finite"},
+                     before);
+}
+
+// --strength outside [0.001, 10000], infinite or NaN: one short line with the range, not DBL_MAX's 309 digits.
+TEST(NormalsCli, StrengthOutOfRangeFailsReadably) {
+  TempDir dir;
+  writeImage(dir.path("h.png"), 8, 8, 1, OIIO::TypeDesc::UINT8, std::vector<float>(64, 0.5f));
+  const std::vector<std::string> before = dir.entries();
+  for (const char* strength : {"inf", "nan", "0", "-1", "1e5", "x"}) {
+    expectCleanFailure(dir, {{"normals", dir.path("h.png"), "-o", dir.path("n.png"), "--strength", strength}, "--strength"},
+                       before);
+    RunResult r = runVkdemo({"normals", dir.path("h.png"), "-o", dir.path("n.png"), "--strength", strength});
+    EXPECT_NE(r.err.find("from 0.001 to 10000"), std::string::npos) << r.err;
+    EXPECT_LT(r.err.size(), 120u) << r.err;
+  }
+  for (const char* strength : {"0.001", "10000"}) {
+    expectSuccess(runVkdemo({"normals", dir.path("h.png"), "-o", dir.path("n.png"), "--strength", strength}));
+  }
+}
+
+// The widest image `normals --help` promises (838860 texels: one row of float heights and its 4
+// halo rows fill a 16 MiB band), in the CLI's default bands: one row each, so 5 bands, every
+// output row made from halo rows of other bands. One texel wider fails cleanly.
+TEST(NormalsCli, WidestImageInDefaultBands) {
+  TempDir dir;
+  const int W = 838860, H = 5;
+  HeightField field{W, H, 32, noise(size_t(W) * H, 11)};
+  writeImage(dir.path("wide.exr"), W, H, 1, OIIO::TypeDesc::FLOAT, field.h);
+  RunResult r = runVkdemo({"normals", dir.path("wide.exr"), "-o", dir.path("wide.png")});
+  expectSuccess(r);
+  EXPECT_NE(r.out.find("(5 bands)"), std::string::npos) << r.out;
+  NormalMapSettings s;
+  s.filter = GradientFilter::Central4; // the default for a float input
+  auto got = asRgba(readImage(dir.path("wide.png")));
+  auto expected = referenceRgba(field, s);
+  ASSERT_EQ(got.size(), expected.size());
+  long worst = 0;
+  for (size_t k = 0; k < got.size(); ++k)
+    worst = std::max(worst, std::abs(std::lround(got[k] * 65535.0) - std::lround(expected[k] * 65535.0)));
+  EXPECT_LE(worst, 1) << "largest difference from the CPU reference, in 16-bit LSB";
+
+  std::filesystem::remove(dir.path("wide.png"));
+  std::vector<float> wider(size_t(W + 1) * H, 0.5f);
+  writeImage(dir.path("wider.exr"), W + 1, H, 1, OIIO::TypeDesc::FLOAT, wider);
+  expectCleanFailure(dir, {{"normals", dir.path("wider.exr"), "-o", dir.path("wider.png")}, "at most 838860 texels wide"},
+                     dir.entries());
+}
+
+// The kernel benchmark times one band; a --size beyond it is refused up front, naming the largest.
+TEST(NormalsCli, BenchSizeBeyondOneBandFailsCleanly) {
+  RunResult r = runVkdemo({"bench", "normals", "--size", "16384", "--reps", "1", "--no-cpu", "--no-end-to-end"});
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_EQ(r.errLines().size(), 1u) << r.err;
+  EXPECT_NE(r.err.find("holds at most 8192x8192"), std::string::npos) << r.err; // lavapipe: 2^27 words, 8 bytes a texel
 }

@@ -1,7 +1,7 @@
 // The CPU reference of the normal-map arithmetic (SPEC.md §1–§2) against analytic normals.
 #include "core/heightfield.h"
 #include "core/test_fields.h"
-#include "test_util.h"
+#include "normals_test_util.h"
 
 #include <cstdio>
 
@@ -10,21 +10,11 @@ using namespace vkdemo::test;
 
 namespace {
 
-constexpr GradientFilter kFilters[] = {GradientFilter::Central, GradientFilter::Central4, GradientFilter::Sobel,
-                                       GradientFilter::Scharr};
-constexpr Wrap kWraps[] = {Wrap::Repeat, Wrap::Clamp, Wrap::Mirror};
-
 AngleStats cpuError(const SineField& sine, const HeightField& field, const NormalMapSettings& s, Encoding e) {
   std::vector<uint8_t> texels(size_t(field.width) * field.height * bytesPerTexel(e));
   normalMapCpu(field, s, e, texels.data());
   return normalMapError(field.width, field.height, e, texels.data(),
                         [&](int i, int j) { return sine.normalAtTexel(i, j, s.strength); });
-}
-
-void report(const char* what, const AngleStats& a) {
-  std::printf("%-40s mean %.5f deg  p99 %.5f deg  max %.5f deg\n", what, a.mean, a.p99, a.max);
-  ::testing::Test::RecordProperty(std::string(what) + " mean", std::to_string(a.mean));
-  ::testing::Test::RecordProperty(std::string(what) + " p99", std::to_string(a.p99));
 }
 
 } // namespace

@@ -3,7 +3,7 @@
 #include "core/test_fields.h"
 #include "gpu/normalmap_pass.h"
 #include "shared.h"
-#include "test_util.h"
+#include "normals_test_util.h"
 
 #include <chrono>
 #include <cstdio>
@@ -14,10 +14,6 @@ using namespace vkdemo;
 using namespace vkdemo::test;
 
 namespace {
-
-constexpr GradientFilter kFilters[] = {GradientFilter::Central, GradientFilter::Central4, GradientFilter::Sobel,
-                                       GradientFilter::Scharr};
-constexpr Wrap kWraps[] = {Wrap::Repeat, Wrap::Clamp, Wrap::Mirror};
 
 class NormalsGpu : public GpuTest {
 protected:
@@ -51,12 +47,6 @@ protected:
     return out;
   }
 };
-
-void report(const char* what, const AngleStats& a) {
-  std::printf("%-40s mean %.5f deg  p99 %.5f deg  max %.5f deg\n", what, a.mean, a.p99, a.max);
-  ::testing::Test::RecordProperty(std::string(what) + " mean", std::to_string(a.mean));
-  ::testing::Test::RecordProperty(std::string(what) + " p99", std::to_string(a.p99));
-}
 
 // Not a sine field: no symmetry that could hide a swapped axis or an off-by-one in the halo.
 HeightField noiseField(int w, int h, unsigned seed) {
@@ -121,13 +111,13 @@ TEST_F(NormalsGpu, AgreesWithCpuWithinOneLsb) {
   const int sizes[][2] = {{37, 23}, {1, 1}, {2, 2}, {3, 5}, {5, 70}, {4, 1}, {8, 3},
                           {NORMALMAP_GROUP_X * NORMALMAP_COLUMNS + 3, NORMALMAP_ROWS * 2 + 1},
                           {NORMALMAP_GROUP_X * NORMALMAP_COLUMNS * 2 + 4, NORMALMAP_ROWS + 5}};
-  double worst[2] = {0, 0};
+  double worst[3] = {0, 0, 0}; // by Encoding
   for (auto [w, h] : sizes) {
     HeightField field = noiseField(w, h, unsigned(w * 131 + h));
     for (GradientFilter f : kFilters)
       for (Wrap wrap : kWraps)
         for (Convention c : {Convention::OpenGL, Convention::DirectX})
-          for (Encoding e : {Encoding::Unorm8, Encoding::Unorm16}) {
+          for (Encoding e : {Encoding::Unorm8, Encoding::Unorm16, Encoding::Float32}) {
             NormalMapSettings s;
             s.filter = f;
             s.wrap = wrap;
@@ -135,12 +125,18 @@ TEST_F(NormalsGpu, AgreesWithCpuWithinOneLsb) {
             s.strength = 3.0f; // noise at strength 3: normals at every angle
             auto gpu = gpuMap(field, s, e), cpu = cpuMap(field, s, e);
             double d = maxChannelDifference(e, gpu.data(), cpu.data(), size_t(w) * h);
-            worst[e == Encoding::Unorm16] = std::max(worst[e == Encoding::Unorm16], d);
-            ASSERT_LE(d, 1.0) << w << "x" << h << " " << toString(f) << " " << toString(wrap) << " bits "
-                              << (e == Encoding::Unorm8 ? 8 : 16);
+            worst[int(e)] = std::max(worst[int(e)], d);
+            // Integer outputs: rounding to nearest can land a hair's difference on either side of
+            // a tie, so 1 LSB. Float output has no rounding step to absorb the few-ulp differences
+            // of the GPU's normalize (inversesqrt, fused multiply-adds) from the CPU's: 1e-6 of the
+            // full scale [0, 1], about 8 ulps at 1, where a wrong tap or sign is off by far more.
+            const double tolerance = e == Encoding::Float32 ? 1e-6 : 1.0;
+            ASSERT_LE(d, tolerance) << w << "x" << h << " " << toString(f) << " " << toString(wrap) << " "
+                                    << (e == Encoding::Unorm8 ? "8-bit" : e == Encoding::Unorm16 ? "16-bit" : "float");
           }
   }
-  std::printf("largest GPU - CPU difference: %.0f LSB at 8 bits, %.0f LSB at 16 bits\n", worst[0], worst[1]);
+  std::printf("largest GPU - CPU difference: %.0f LSB at 8 bits, %.0f LSB at 16 bits, %.2g in float\n", worst[0],
+              worst[1], worst[2]);
 }
 
 TEST_F(NormalsGpu, FlatInputEncodesTo128_128_255) {
@@ -217,8 +213,11 @@ TEST_F(NormalsGpu, BandsEqualSingleBand) {
     }
 }
 
-// 16384² at the device's own limit: heights are 64 KiB a row, so a 128 MiB band holds 2044 rows
-// plus its halo and the image takes 9 bands whose boundaries are not multiples of NORMALMAP_ROWS.
+// 16384² in 128 MiB bands: eight times the CLI's 16 MiB default (66 bands here) and a quarter of
+// lavapipe's own limit (maxTexelBufferElements = 2^27 four-byte words, 512 MiB: 3 bands). Heights
+// are 64 KiB a row, so a band holds 2044 rows plus its halo and the image takes 9 bands whose
+// boundaries are not multiples of NORMALMAP_ROWS. The default itself is exercised on many bands by
+// NormalsCli.WidestImageInDefaultBands.
 // Only sampled rows (every band boundary ±3, the first and last rows) are kept and checked.
 TEST_F(NormalsGpu, Image16384MatchesCpuAcrossBands) {
   const int N = 16384;
@@ -253,7 +252,7 @@ TEST_F(NormalsGpu, Image16384MatchesCpuAcrossBands) {
       if (wanted(r))
         sampled[r].assign(static_cast<const uint8_t*>(texels) + size_t(r - row0) * N * 4,
                           static_cast<const uint8_t*>(texels) + size_t(r - row0 + 1) * N * 4);
-  }, size_t(128) << 20); // the device-limit band size, not the smaller default
+  }, size_t(128) << 20);
   double gpuSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(lastRow1, N);
   EXPECT_EQ(stats.bands, 9);

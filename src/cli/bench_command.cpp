@@ -1,4 +1,5 @@
 // `vkdemo bench normals|render`: GPU times from timestamp queries. Never part of the tests.
+#include "cli/bench_util.h"
 #include "cli/commands.h"
 #include "cli/normals_command.h"
 #include "cli/session.h"
@@ -12,16 +13,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <unistd.h>
 
 namespace vkdemo {
 namespace {
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
 
 struct BenchNormalsOptions {
   int size = 4096;
@@ -111,10 +108,27 @@ double timeCpu(const HeightField& field, const NormalMapSettings& settings, Enco
   return median(ms);
 }
 
+// timeKernel's one band must fit the 4-byte texel-buffer views: the heights with their halo, and
+// the normals at the widest encoding timed (16-bit, 8 bytes a texel).
+bool oneBandHolds(const Context& ctx, int size) {
+  const size_t words = ctx.properties.limits.maxTexelBufferElements;
+  return size_t(size) * (size + 2 * NORMALMAP_HALO) <= words &&
+         size_t(size) * size * bytesPerTexel(Encoding::Unorm16) / 4 <= words;
+}
+
 void benchNormals(const BenchNormalsOptions& o) {
-  HeightField field = smoothTestField(o.size, o.size);
   GpuSession session(o.device, false);
   Context& ctx = session.ctx();
+  if (!oneBandHolds(ctx, o.size)) {
+    int largest = o.size;
+    while (largest > 16 && !oneBandHolds(ctx, largest)) --largest;
+    throw std::runtime_error("bench normals: --size " + std::to_string(o.size) +
+                             " does not fit one band, and the kernel is timed on one: " + ctx.deviceName +
+                             " holds at most " + std::to_string(largest) + "x" + std::to_string(largest) +
+                             " (maxTexelBufferElements " +
+                             std::to_string(ctx.properties.limits.maxTexelBufferElements) + ")");
+  }
+  HeightField field = smoothTestField(o.size, o.size);
   NormalMapPass pass;
   createNormalMapPass(ctx, pass);
 
@@ -162,9 +176,12 @@ void benchNormals(const BenchNormalsOptions& o) {
     n.cpu = cpu;
     n.device = o.device;
     auto t = runNormals(n, true);
+    // Download as runNormals prints it: none on the CPU, in place on host-coherent memory.
+    std::string download = cpu ? "none" : t.downloadMs ? std::to_string(int(*t.downloadMs + 0.5)) : "in place";
     std::printf("  vkdemo normals%s --filter scharr: %.0f ms (decode %.0f, upload %.0f, kernel %.1f, compute wall %.0f, "
-                "encode %.0f)\n",
-                cpu ? " --cpu" : "", t.totalMs, t.decodeMs, t.uploadMs, t.kernelMs, t.computeWallMs, t.encodeMs);
+                "download %s, encode %.0f)\n",
+                cpu ? " --cpu" : "", t.totalMs, t.decodeMs, t.uploadMs, t.kernelMs, t.computeWallMs, download.c_str(),
+                t.encodeMs);
   }
   std::string script = (dir / "opencv_normals.py").string();
   {
@@ -202,7 +219,9 @@ Runner addBenchCommand(CLI::App& app) {
   auto n = std::make_shared<BenchNormalsOptions>();
   CLI::App* normals = bench->add_subcommand("normals", "Normal-map compute pass vs. memory-bandwidth floor and --cpu; "
                                                        "the whole command vs. OpenCV");
-  normals->add_option("--size", n->size, "Square image size")->check(CLI::Range(16, 16384));
+  normals->add_option("--size", n->size,
+                      "Square image size, at most what one band of the device's texel buffers holds (8192 on lavapipe)")
+      ->check(CLI::Range(16, 16384));
   normals->add_option("--reps", n->reps, "Repetitions (median reported)")->check(CLI::Range(1, 100));
   normals->add_flag("!--no-end-to-end", n->endToEnd, "Skip the PNG-to-PNG comparison with OpenCV");
   normals->add_flag("!--no-cpu", n->cpu, "Skip the --cpu reference column (prints 0)");

@@ -1,4 +1,5 @@
 // `vkdemo bench render`: every mode at 1920x1080 for N frames, median GPU time per pass.
+#include "cli/bench_util.h"
 #include "cli/commands.h"
 #include "cli/render_command.h"
 #include "gpu/frame.h"
@@ -16,11 +17,6 @@ struct BenchRenderOptions {
   RenderOptions render;
   int frames = 9;
 };
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
 
 void benchRender(BenchRenderOptions o) {
   uint32_t width = 0, height = 0;

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <unistd.h>
 
 namespace vkdemo {
@@ -15,6 +16,12 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double msBetween(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+std::string formatMs(double ms, int decimals) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.*f", decimals, ms);
+  return text;
 }
 
 bool isFloatFormat(const std::string& path) {
@@ -59,6 +66,19 @@ HeightField readHeightFieldOneLine(const std::string& path, Channel channel) {
   }
 }
 
+// From nearly flat to every step a wall. Written out rather than CLI::Range, which lets NaN through
+// (no comparison with NaN fails) and prints its bounds with six decimals.
+CLI::Validator strengthRange() {
+  return CLI::Validator(
+      [](std::string& input) {
+        double value = 0;
+        if (!CLI::detail::lexical_cast(input, value) || !(value >= 1e-3 && value <= 1e4))
+          return "must be a number from 0.001 to 10000, not " + input;
+        return std::string();
+      },
+      "FLOAT in [0.001, 10000]");
+}
+
 } // namespace
 
 GradientFilter defaultFilter(int sourceBits) {
@@ -92,14 +112,17 @@ NormalsTimes runNormals(const NormalsOptions& o, bool quiet) {
     fileType = OIIO::TypeDesc::UINT16;
   }
 
-  ImageFileWriter writer(o.output, field.width, field.height, 3, fileType);
+  // Opened with the first band: libpng prints "No IDATs written" when a PNG opened but never
+  // written is abandoned, a second stderr line after an error in setting up the GPU work.
+  std::optional<ImageFileWriter> writer;
   const size_t stride = bytesPerTexel(encoding);
   // Bands are written as they come; the alpha of the RGBA texels is skipped by the stride.
   // Progress on a terminal for jobs that take seconds (tens of megatexels), never in logs or pipes.
   const bool progress = !quiet && isatty(STDERR_FILENO) && size_t(field.width) * field.height >= (size_t(1) << 24);
   auto sink = [&](int row0, int row1, const void* texels) {
     auto t0 = Clock::now();
-    writer.writeRows(row0, row1, texels, stride);
+    if (!writer) writer.emplace(o.output, field.width, field.height, 3, fileType);
+    writer->writeRows(row0, row1, texels, stride);
     times.encodeMs += msBetween(t0, Clock::now());
     if (progress) std::fprintf(stderr, "\rnormals: %3d%% (%d of %d rows)", int(100.0 * row1 / field.height), row1, field.height);
   };
@@ -124,6 +147,7 @@ NormalsTimes runNormals(const NormalsOptions& o, bool quiet) {
       auto stats = computeNormalMapGpu(session.ctx(), pass, field, settings, encoding, sink);
       times.kernelMs = stats.kernelMs;
       times.uploadMs = stats.uploadMs;
+      times.downloadMs = stats.invalidateMs;
       times.bands = stats.bands;
     } catch (...) {
       destroyNormalMapPass(session.ctx(), pass);
@@ -135,7 +159,7 @@ NormalsTimes runNormals(const NormalsOptions& o, bool quiet) {
   times.computeWallMs = msBetween(computeStart, Clock::now()) - times.encodeMs;
   if (progress) std::fprintf(stderr, "\n");
   auto t0 = Clock::now();
-  writer.commit();
+  writer->commit();
   times.encodeMs += msBetween(t0, Clock::now());
   times.totalMs = msBetween(start, Clock::now());
 
@@ -144,9 +168,15 @@ NormalsTimes runNormals(const NormalsOptions& o, bool quiet) {
     std::printf("wrote %s (%dx%d, %s, filter %s, strength %g, wrap %s%s) on %s\n", o.output.c_str(), field.width,
                 field.height, bitsText, toString(settings.filter), settings.strength, toString(settings.wrap),
                 settings.convention == Convention::DirectX ? ", DirectX green" : "", o.cpu ? "the CPU" : "the GPU");
-    std::printf("time %.1f ms: decode %.1f, upload %.1f, %s %.2f, compute wall %.1f, encode %.1f (%d band%s)\n",
-                times.totalMs, times.decodeMs, times.uploadMs, o.cpu ? "cpu kernel" : "gpu kernel", times.kernelMs,
-                times.computeWallMs, times.encodeMs, times.bands, times.bands == 1 ? "" : "s");
+    // The GPU writes each band into host-mapped memory that the encoder reads in place: the only
+    // download work of its own is invalidating that memory where it is not host-coherent.
+    std::string upload = o.cpu ? "none" : formatMs(times.uploadMs, 1);
+    std::string download = o.cpu ? "none"
+                           : times.downloadMs ? formatMs(*times.downloadMs, 1) + " (invalidate; read in place by the encoder)"
+                                              : "in place (coherent mapped memory, read by the encoder)";
+    std::printf("time %.1f ms: decode %.1f, upload %s, %s %.2f, compute wall %.1f, download %s, encode %.1f (%d band%s)\n",
+                times.totalMs, times.decodeMs, upload.c_str(), o.cpu ? "cpu kernel" : "gpu kernel", times.kernelMs,
+                times.computeWallMs, download.c_str(), times.encodeMs, times.bands, times.bands == 1 ? "" : "s");
   }
   return times;
 }
@@ -158,8 +188,15 @@ Runner addNormalsCommand(CLI::App& app) {
       "Heights: a grey image is read as h in [0,1] directly; a colour image by Rec. 709 luminance of its stored\n"
       "values (or --channel). 16-bit and float images keep their precision throughout.\n"
       "Output: linear RGB, c = 0.5 n + 0.5, OpenGL convention (+Y up the image) unless --convention directx.\n"
-      "Any size the device's 2D limits allow (16384x16384 on lavapipe): the work is split into bands of rows\n"
-      "that fit the device's texel-buffer limit, so memory stays at about the image's own size.\n"
+      "Size: the GPU works in bands of at most " + std::to_string(kNormalMapBandBytes >> 20) +
+      " MiB of rows (or maxTexelBufferElements x 4 bytes, if smaller).\n"
+      "One row of heights and its " + std::to_string(2 * NORMALMAP_HALO) + " halo rows (" +
+      std::to_string(kNormalMapRowBytesPerTexel) + " bytes a texel) must fit a band: up to " +
+      std::to_string(normalMapMaxWidth(kNormalMapBandBytes, Encoding::Float32)) + " texels wide\n"
+      "(maxTexelBufferElements / " + std::to_string(kNormalMapRowBytesPerTexel / 4) +
+      " on devices with fewer than " + std::to_string(kNormalMapBandBytes / 4) +
+      "). Any height: host memory holds the heights\n"
+      "(4 bytes a texel) and two band buffers; the output is streamed to the file. --cpu has no width limit.\n"
       "Example: vkdemo normals height.png -o normal.png --strength 8");
   cmd->add_option("INPUT", o->input, "Height image (PNG 8/16-bit, EXR, TIFF, JPEG ... anything OpenImageIO reads)")
       ->required();
@@ -167,7 +204,7 @@ Runner addNormalsCommand(CLI::App& app) {
   cmd->add_option("--strength", o->strength,
                   "S, relief depth in texels per unit of height: n = normalize(-S dh/dx, -S dh/dy, 1). Default 8: "
                   "a full-range step over 8 texels tilts the normal 45 degrees")
-      ->check(CLI::PositiveNumber);
+      ->check(strengthRange());
   std::map<std::string, GradientFilter> filters{{"central", GradientFilter::Central},
                                                 {"central4", GradientFilter::Central4},
                                                 {"sobel", GradientFilter::Sobel},

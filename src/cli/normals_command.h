@@ -27,6 +27,9 @@ GradientFilter defaultFilter(int sourceBits);
 
 struct NormalsTimes {
   double decodeMs = 0, uploadMs = 0, kernelMs = 0, computeWallMs = 0, encodeMs = 0, totalMs = 0;
+  // GPU only, and only where the readback memory is not host-coherent (NormalMapStats::invalidateMs);
+  // otherwise the encoder reads each band in place and its time is part of encodeMs.
+  std::optional<double> downloadMs;
   int bands = 0;
 };
 

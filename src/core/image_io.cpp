@@ -1,5 +1,7 @@
 #include "core/image_io.h"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <unistd.h>
 
@@ -55,18 +57,30 @@ HeightField readHeightField(const std::string& path, Channel channel) {
     break;
   }
 
-  // Read in chunks of rows so a large image needs only its height field plus a small buffer.
-  const int chunk = std::max(1, (1 << 22) / (spec.width * nc));
-  std::vector<float> rows(size_t(chunk) * spec.width * nc);
-  for (int y0 = 0; y0 < spec.height; y0 += chunk) {
-    int y1 = std::min(spec.height, y0 + chunk);
-    if (!in->read_scanlines(0, 0, y0 + spec.y, y1 + spec.y, 0, 0, nc, OIIO::TypeDesc::FLOAT, rows.data()))
-      throw InputError(path + ": truncated or corrupt image data (" + oiioError("read failed") + ")");
+  // Read in bands of rows so a large image needs only its height field plus a small buffer.
+  // Tiled files (every mip-mapped EXR, many TIFFs) must be read by tiles: OpenImageIO 2.4 dies
+  // with SIGFPE in read_scanlines on them. A tiled band is whole tile rows over the full width;
+  // only the last one may end inside a tile row.
+  const bool tiled = spec.tile_width > 0 && spec.tile_height > 0;
+  int band = std::max(1, (1 << 22) / (spec.width * nc));
+  if (tiled) band = std::max(1, band / spec.tile_height) * spec.tile_height;
+  std::vector<float> rows(size_t(band) * spec.width * nc);
+  for (int y0 = 0; y0 < spec.height; y0 += band) {
+    int y1 = std::min(spec.height, y0 + band);
+    bool ok = tiled ? in->read_tiles(0, 0, spec.x, spec.x + spec.width, spec.y + y0, spec.y + y1, spec.z,
+                                     spec.z + std::max(1, spec.depth), 0, nc, OIIO::TypeDesc::FLOAT, rows.data())
+                    : in->read_scanlines(0, 0, y0 + spec.y, y1 + spec.y, 0, 0, nc, OIIO::TypeDesc::FLOAT, rows.data());
+    if (!ok) throw InputError(path + ": truncated or corrupt image data (" + oiioError("read failed") + ")");
     float* dst = field.h.data() + size_t(y0) * spec.width;
     size_t count = size_t(y1 - y0) * spec.width;
     for (size_t i = 0; i < count; ++i) {
       const float* p = &rows[i * nc];
       dst[i] = pick >= 0 ? p[pick] : 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2];
+      // A NaN or infinite height has no gradient: it would turn its neighbours' normals into NaN,
+      // which no encoding can store (the float-to-integer conversion of NaN is undefined).
+      if (!std::isfinite(dst[i]))
+        throw InputError(path + ": height is not a finite number at (" + std::to_string(i % spec.width) + ", " +
+                         std::to_string(y0 + i / spec.width) + ")");
     }
   }
   in->close();

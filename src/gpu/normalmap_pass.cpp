@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstring>
+#include <utility>
 
 namespace vkdemo {
 namespace {
@@ -36,6 +37,19 @@ int outputId(Encoding e) {
   }
   return 0;
 }
+
+// Runs `release` when the scope ends, by return or by exception, so that an error part-way
+// through releases exactly what the normal path does.
+template <class F> class ScopeExit {
+public:
+  explicit ScopeExit(F release) : release_(std::move(release)) {}
+  ~ScopeExit() { release_(); }
+  ScopeExit(const ScopeExit&) = delete;
+  ScopeExit& operator=(const ScopeExit&) = delete;
+
+private:
+  F release_;
+};
 
 double msSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -105,12 +119,6 @@ VkPipeline normalMapPipeline(const Context& ctx, NormalMapPass& pass, GradientFi
 
 VkDescriptorSet allocateNormalMapSet(const Context& ctx, NormalMapPass& pass, const Buffer& heights,
                                      const Buffer& normals) {
-  VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-  alloc.descriptorPool = pass.pool;
-  alloc.descriptorSetCount = 1;
-  alloc.pSetLayouts = &pass.setLayout;
-  VkDescriptorSet set;
-  VK_CHECK(vkAllocateDescriptorSets(ctx.device, &alloc, &set));
   // Views of whole elements: 16-byte ones for the aligned path, 4-byte ones for the other.
   struct ViewSpec {
     uint32_t binding;
@@ -125,18 +133,29 @@ VkDescriptorSet allocateNormalMapSet(const Context& ctx, NormalMapPass& pass, co
       {NORMALMAP_BINDING_NORMALS4, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, &normals, VK_FORMAT_R32G32B32A32_UINT, 16},
       {NORMALMAP_BINDING_NORMALS, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, &normals, VK_FORMAT_R32_UINT, 4},
   };
-  std::array<VkBufferView, 4> views{};
-  VkWriteDescriptorSet writes[4]{};
-  for (int i = 0; i < 4; ++i) {
-    const ViewSpec& v = specs[i];
+  // Checked before anything is allocated, so that a buffer outside the limits leaks nothing.
+  for (const ViewSpec& v : specs) {
     VkDeviceSize elements = v.buffer->size / v.elementBytes;
     if (elements == 0 || elements > ctx.properties.limits.maxTexelBufferElements)
       throw std::runtime_error("normal-map buffer of " + std::to_string(v.buffer->size) +
                                " bytes: outside the device's texel buffer limits");
+  }
+  VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  alloc.descriptorPool = pass.pool;
+  alloc.descriptorSetCount = 1;
+  alloc.pSetLayouts = &pass.setLayout;
+  VkDescriptorSet set;
+  VK_CHECK(vkAllocateDescriptorSets(ctx.device, &alloc, &set));
+  // Views are recorded as they are made: if one fails, destroyNormalMapPass still destroys the others.
+  std::array<VkBufferView, 4>& views = pass.views[set];
+  views.fill(VK_NULL_HANDLE);
+  VkWriteDescriptorSet writes[4]{};
+  for (int i = 0; i < 4; ++i) {
+    const ViewSpec& v = specs[i];
     VkBufferViewCreateInfo viewInfo{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
     viewInfo.buffer = v.buffer->buffer;
     viewInfo.format = v.format;
-    viewInfo.range = elements * v.elementBytes;
+    viewInfo.range = v.buffer->size / v.elementBytes * v.elementBytes;
     VK_CHECK(vkCreateBufferView(ctx.device, &viewInfo, nullptr, &views[i]));
     writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     writes[i].dstSet = set;
@@ -146,7 +165,6 @@ VkDescriptorSet allocateNormalMapSet(const Context& ctx, NormalMapPass& pass, co
     writes[i].pTexelBufferView = &views[i];
   }
   vkUpdateDescriptorSets(ctx.device, 4, writes, 0, nullptr);
-  pass.views[set] = views;
   return set;
 }
 
@@ -178,76 +196,88 @@ void fillHeightBand(const HeightField& field, int row0, int row1, Wrap wrap, flo
   }
 }
 
+size_t normalMapBandLimit(const Context& ctx, size_t maxBandBytes) {
+  // The 4-byte views bound a band: at most maxTexelBufferElements words in either buffer. Whole
+  // 16-byte elements, so that rounding a buffer up to one (below) never passes the limit.
+  size_t limit = std::min<size_t>(maxBandBytes ? maxBandBytes : kNormalMapBandBytes,
+                                  size_t(ctx.properties.limits.maxTexelBufferElements) * 4);
+  return limit / 16 * 16;
+}
+
+int normalMapMaxWidth(size_t bandLimit, Encoding encoding) {
+  return int(std::min(bandLimit / kNormalMapRowBytesPerTexel, bandLimit / bytesPerTexel(encoding)));
+}
+
 NormalMapStats computeNormalMapGpu(const Context& ctx, NormalMapPass& pass, const HeightField& field,
                                    const NormalMapSettings& settings, Encoding encoding,
                                    const std::function<void(int, int, const void*)>& sink, size_t maxBandBytes) {
-  // 16 MiB bands by default: reused band buffers stay mapped and warm, where one image-sized
-  // buffer costs a first-touch page fault per 4 KiB (measured: +250 ms kernel, +100 ms upload at 4096²).
-  // The 4-byte views bound a band: at most maxTexelBufferElements words in either buffer.
-  const size_t limit = std::min<size_t>(maxBandBytes ? maxBandBytes : size_t(16) << 20,
-                                        size_t(ctx.properties.limits.maxTexelBufferElements) * 4);
+  const size_t limit = normalMapBandLimit(ctx, maxBandBytes);
+  if (field.width > normalMapMaxWidth(limit, encoding))
+    throw std::runtime_error("image is " + std::to_string(field.width) + " texels wide: one row with its halo exceeds a " +
+                             std::to_string(limit) + "-byte band (at most " +
+                             std::to_string(normalMapMaxWidth(limit, encoding)) + " texels wide)");
   const size_t outRowBytes = size_t(field.width) * bytesPerTexel(encoding);
   const size_t inRowBytes = size_t(field.width) * sizeof(float);
-  if (outRowBytes > limit || inRowBytes * (1 + 2 * NORMALMAP_HALO) > limit)
-    throw std::runtime_error("image is " + std::to_string(field.width) +
-                             " texels wide: one row exceeds the device's texel buffer limit");
   // Rows a band can hold: the output band and the input band with its halo must each fit.
   size_t bandRows = std::min(limit / outRowBytes, limit / inRowBytes - 2 * NORMALMAP_HALO);
   bandRows = std::min<size_t>(bandRows, field.height);
   bandRows = std::min<size_t>(bandRows, size_t(ctx.properties.limits.maxComputeWorkGroupCount[1]) * NORMALMAP_ROWS);
 
   Buffer heights, normals;
+  GpuTimer timer;
+  VkDescriptorSet set = VK_NULL_HANDLE;
+  // Declared before anything is created: whatever exists when the function leaves is released,
+  // in reverse order (destroying a handle never created is a no-op).
+  ScopeExit release([&] {
+    if (set != VK_NULL_HANDLE) freeNormalMapSet(ctx, pass, set);
+    destroyGpuTimer(ctx, timer);
+    destroyBuffer(ctx, normals);
+    destroyBuffer(ctx, heights);
+  });
   // Rounded up to whole 16-byte elements so that the vec4 views are never empty (a 1×1 image).
   auto padded = [](size_t bytes) { return (bytes + 15) / 16 * 16; };
   createBuffer(ctx, heights, padded((bandRows + 2 * NORMALMAP_HALO) * inRowBytes), kNormalMapHeightsUsage,
                MemoryUse::Upload);
   createBuffer(ctx, normals, padded(bandRows * outRowBytes), kNormalMapNormalsUsage, MemoryUse::Readback);
-  GpuTimer timer;
   createGpuTimer(ctx, timer, 1);
+  set = allocateNormalMapSet(ctx, pass, heights, normals);
+  // Host-coherent readback memory needs no invalidation: the sink reads the mapped band in place.
+  const bool coherent = normals.memoryFlags & VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
   NormalMapStats stats;
-  try {
-    VkDescriptorSet set = allocateNormalMapSet(ctx, pass, heights, normals);
-    for (int row0 = 0; row0 < field.height; row0 += int(bandRows)) {
-      int row1 = std::min(field.height, row0 + int(bandRows));
-      auto t0 = std::chrono::steady_clock::now();
-      fillHeightBand(field, row0, row1, settings.wrap, static_cast<float*>(heights.mapped));
-      flushBuffer(ctx, heights);
-      stats.uploadMs += msSince(t0);
+  if (!coherent) stats.invalidateMs = 0.0;
+  for (int row0 = 0; row0 < field.height; row0 += int(bandRows)) {
+    int row1 = std::min(field.height, row0 + int(bandRows));
+    auto t0 = std::chrono::steady_clock::now();
+    fillHeightBand(field, row0, row1, settings.wrap, static_cast<float*>(heights.mapped));
+    flushBuffer(ctx, heights);
+    stats.uploadMs += msSince(t0);
 
-      VkCommandBuffer cmd = beginOneShot(ctx);
-      resetGpuTimer(cmd, timer);
-      uint32_t t = timePassBegin(cmd, timer);
-      recordNormalMap(cmd, ctx, pass, set, field.width, row1 - row0, settings, encoding);
-      timePassEnd(cmd, timer, t);
-      // Make the shader's writes visible to the host's reads of the mapped buffer.
-      VkMemoryBarrier2 barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
-      barrier.srcStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
-      barrier.srcAccessMask = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
-      barrier.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
-      barrier.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
-      VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-      dep.memoryBarrierCount = 1;
-      dep.pMemoryBarriers = &barrier;
-      vkCmdPipelineBarrier2(cmd, &dep);
-      submitAndWait(ctx, cmd);
-      stats.kernelMs += readGpuTimes(ctx, timer)[0];
+    VkCommandBuffer cmd = beginOneShot(ctx);
+    resetGpuTimer(cmd, timer);
+    uint32_t t = timePassBegin(cmd, timer);
+    recordNormalMap(cmd, ctx, pass, set, field.width, row1 - row0, settings, encoding);
+    timePassEnd(cmd, timer, t);
+    // Make the shader's writes visible to the host's reads of the mapped buffer.
+    VkMemoryBarrier2 barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+    barrier.srcStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
+    barrier.srcAccessMask = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
+    barrier.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
+    barrier.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
+    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    dep.memoryBarrierCount = 1;
+    dep.pMemoryBarriers = &barrier;
+    vkCmdPipelineBarrier2(cmd, &dep);
+    submitAndWait(ctx, cmd);
+    stats.kernelMs += readGpuTimes(ctx, timer)[0];
 
+    if (!coherent) {
       t0 = std::chrono::steady_clock::now();
       invalidateBuffer(ctx, normals);
-      sink(row0, row1, normals.mapped);
-      stats.downloadMs += msSince(t0);
-      stats.bands++;
+      *stats.invalidateMs += msSince(t0);
     }
-    freeNormalMapSet(ctx, pass, set);
-  } catch (...) {
-    destroyGpuTimer(ctx, timer);
-    destroyBuffer(ctx, normals);
-    destroyBuffer(ctx, heights);
-    throw;
+    sink(row0, row1, normals.mapped);
+    stats.bands++;
   }
-  destroyGpuTimer(ctx, timer);
-  destroyBuffer(ctx, normals);
-  destroyBuffer(ctx, heights);
   return stats;
 }
 

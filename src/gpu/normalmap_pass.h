@@ -2,10 +2,12 @@
 #pragma once
 #include "core/heightfield.h"
 #include "gpu/resources.h"
+#include "shared.h"
 
 #include <array>
 #include <functional>
 #include <map>
+#include <optional>
 #include <tuple>
 
 namespace vkdemo {
@@ -47,16 +49,34 @@ void recordNormalMap(VkCommandBuffer cmd, const Context& ctx, NormalMapPass& pas
 void fillHeightBand(const HeightField& field, int row0, int row1, Wrap wrap, float* dst);
 
 struct NormalMapStats {
-  double kernelMs = 0;   // GPU time of the dispatches (timestamp queries), all bands
-  double uploadMs = 0;   // host: filling the height bands
-  double downloadMs = 0; // host: time in the sink (reading back / encoding the band)
+  double kernelMs = 0; // GPU time of the dispatches (timestamp queries), all bands
+  double uploadMs = 0; // host: filling the height bands
+  // Host: making each band's output visible to the host (vkInvalidateMappedMemoryRanges), all
+  // bands. Empty when the readback memory is host-coherent: nothing is copied or invalidated, the
+  // sink reads the mapped band in place, so reading it is part of the sink's own time.
+  std::optional<double> invalidateMs;
   int bands = 0;
 };
 
-// Whole image, band by band so that any size fits the device's buffer limits: each band is
+// Band buffers hold 16 MiB unless a caller asks otherwise: reused band buffers stay mapped and
+// warm, where one image-sized buffer costs a first-touch page fault per 4 KiB (measured: +250 ms
+// kernel, +100 ms upload at 4096²).
+constexpr size_t kNormalMapBandBytes = size_t(16) << 20;
+// Bytes per texel of a band's heights with the halo rows above and below its one row of output:
+// a row of the image needs this many times its width in one band buffer.
+constexpr size_t kNormalMapRowBytesPerTexel = sizeof(float) * (1 + 2 * NORMALMAP_HALO);
+
+// The most bytes a band buffer may hold: `maxBandBytes` (0: kNormalMapBandBytes), never more than
+// the device's maxTexelBufferElements 4-byte words, in whole 16-byte elements.
+size_t normalMapBandLimit(const Context& ctx, size_t maxBandBytes = 0);
+// The widest image whose bands fit `bandLimit` bytes: one row of heights with its halo, and one
+// row of `encoding` texels (never the larger: at most 16 bytes a texel against 20).
+int normalMapMaxWidth(size_t bandLimit, Encoding encoding);
+
+// Whole image, band by band so that any height fits the device's buffer limits: each band is
 // computed and handed to `sink(row0, row1, texels)` before the next starts; memory stays at
-// the field plus two band buffers. `maxBandBytes` (0: 16 MiB; never more than the device's
-// maxTexelBufferElements words) bounds each band buffer; tests change it to exercise banding.
+// the field plus two band buffers. `maxBandBytes` bounds each band buffer (normalMapBandLimit);
+// tests change it to exercise banding. Throws when the image is wider than normalMapMaxWidth.
 NormalMapStats computeNormalMapGpu(const Context& ctx, NormalMapPass& pass, const HeightField& field,
                                    const NormalMapSettings& settings, Encoding encoding,
                                    const std::function<void(int, int, const void*)>& sink,
