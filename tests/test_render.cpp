@@ -231,6 +231,26 @@ TEST(RenderCli, CompareWritesLabelledImage) {
   EXPECT_GT(white, 20);
 }
 
+// A float output holds linear light: re-encoded to sRGB it is the PNG of the same frame.
+TEST(RenderCli, ExrOutputIsLinear) {
+  TempDir dir;
+  for (const char* name : {"f.png", "f.exr"})
+    ASSERT_EQ(runVkdemo({"--mode", "normal", "--size", "64x36", "-o", dir.path(name)}).exitCode, 0) << name;
+  OIIO::ImageBuf png(dir.path("f.png")), exr(dir.path("f.exr"));
+  ASSERT_TRUE(png.read(0, 0, true, OIIO::TypeDesc::FLOAT));
+  ASSERT_TRUE(exr.read(0, 0, true, OIIO::TypeDesc::FLOAT));
+  EXPECT_EQ(exr.spec().format, OIIO::TypeDesc::FLOAT);
+  double worst = 0;
+  for (int y = 0; y < 36; ++y)
+    for (int x = 0; x < 64; ++x)
+      for (int c = 0; c < 3; ++c) {
+        float l = exr.getchannel(x, y, 0, c);
+        float srgb = l <= 0.0031308f ? 12.92f * l : 1.055f * std::pow(l, 1.0f / 2.4f) - 0.055f;
+        worst = std::max(worst, double(std::abs(srgb - png.getchannel(x, y, 0, c))));
+      }
+  EXPECT_LT(worst, 0.6 / 255.0);
+}
+
 TEST(RenderCli, BadInputGivesOneLineAndFails) {
   TempDir dir;
   const std::vector<std::vector<std::string>> cases = {

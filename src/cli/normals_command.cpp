@@ -24,12 +24,6 @@ std::string formatMs(double ms, int decimals) {
   return text;
 }
 
-bool isFloatFormat(const std::string& path) {
-  auto ext = std::filesystem::path(path).extension().string();
-  for (auto& c : ext) c = char(std::tolower(c));
-  return ext == ".exr" || ext == ".hdr" || ext == ".pfm";
-}
-
 // libpng (inside OpenImageIO) prints its own "libpng error: ..." to stderr before the read
 // fails; a bad file must give one line, so stderr is caught while decoding and the library's
 // words are folded into the error (or passed on unchanged when the read succeeds).
@@ -104,7 +98,7 @@ NormalsTimes runNormals(const NormalsOptions& o, bool quiet) {
 
   Encoding encoding = Encoding::Unorm8;
   OIIO::TypeDesc fileType = OIIO::TypeDesc::UINT8;
-  if (isFloatFormat(o.output)) {
+  if (isFloatImageFormat(o.output)) {
     encoding = Encoding::Float32;
     fileType = OIIO::TypeDesc::FLOAT;
   } else if (o.bits.value_or(field.sourceBits > 8 ? 16 : 8) == 16) {

@@ -89,7 +89,9 @@ glm::vec3 normalAt(const HeightField& field, int x, int y, const NormalMapSettin
 
 // floor(x + 0.5) rather than std::round: the shader does the same, so ties agree bit for bit.
 static uint32_t quantize(float c, float maxValue) {
-  float v = std::floor(std::clamp(c, 0.0f, 1.0f) * maxValue + 0.5f);
+  // NaN (from a gradient that overflowed) becomes 0 rather than an undefined conversion.
+  c = c >= 0.0f ? std::min(c, 1.0f) : 0.0f;
+  float v = std::floor(c * maxValue + 0.5f);
   return static_cast<uint32_t>(v);
 }
 

@@ -135,9 +135,30 @@ void ImageFileWriter::commit() {
   committed_ = true;
 }
 
+bool isFloatImageFormat(const std::string& path) {
+  auto ext = fs::path(path).extension().string();
+  for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".exr" || ext == ".hdr" || ext == ".pfm";
+}
+
 void writeRgba8(const std::string& path, int width, int height, const uint8_t* rgba, bool keepAlpha) {
-  ImageFileWriter writer(path, width, height, keepAlpha ? 4 : 3, OIIO::TypeDesc::UINT8);
-  writer.writeRows(0, height, rgba, 4);
+  const int channels = keepAlpha ? 4 : 3;
+  if (!isFloatImageFormat(path)) {
+    ImageFileWriter writer(path, width, height, channels, OIIO::TypeDesc::UINT8);
+    writer.writeRows(0, height, rgba, 4);
+    writer.commit();
+    return;
+  }
+  // Float formats hold linear light: undo the sRGB encoding (alpha is linear already).
+  float table[256];
+  for (int i = 0; i < 256; ++i) {
+    float c = float(i) / 255.0f;
+    table[i] = c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+  }
+  std::vector<float> linear(size_t(width) * height * 4);
+  for (size_t i = 0; i < linear.size(); ++i) linear[i] = i % 4 == 3 ? float(rgba[i]) / 255.0f : table[rgba[i]];
+  ImageFileWriter writer(path, width, height, channels, OIIO::TypeDesc::FLOAT);
+  writer.writeRows(0, height, linear.data(), 4 * sizeof(float));
   writer.commit();
 }
 

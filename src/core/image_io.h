@@ -46,7 +46,11 @@ private:
   bool committed_ = false;
 };
 
-// Whole-image convenience: RGBA8 pixels (sRGB colour) to any format; alpha dropped when `keepAlpha` is false.
+// .exr, .hdr, .pfm: formats that store linear floating-point values.
+bool isFloatImageFormat(const std::string& path);
+
+// Whole-image convenience: RGBA8 pixels (sRGB colour) to any format, converted to linear floats
+// for float formats; alpha dropped when `keepAlpha` is false.
 void writeRgba8(const std::string& path, int width, int height, const uint8_t* rgba, bool keepAlpha = false);
 
 } // namespace vkdemo
