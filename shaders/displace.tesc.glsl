@@ -31,12 +31,42 @@ float edgeLevel(vec3 a, vec3 b) {
   return clamp(pixels / frame.tess.y, 1.0, frame.tess.z);
 }
 
+// Whether the patch, including everything its displacement can reach (down to D below each
+// corner), lies entirely outside one plane of the view frustum. Culled patches generate nothing,
+// which matters close up, where most of the slab is off screen. Neighbours keep their own edge
+// levels, so culling opens no crack in anything visible.
+bool outsideFrustum() {
+  vec4 c[6];
+  for (int i = 0; i < 3; ++i) {
+    c[i] = frame.viewProj * vec4(inWorldPos[i], 1.0);
+    c[i + 3] = frame.viewProj * vec4(inWorldPos[i] - normalize(inNormal[i]) * frame.relief.x, 1.0);
+  }
+  // Count, per plane, the points outside it: left, right, bottom, top, near, far.
+  int outside[6] = int[6](0, 0, 0, 0, 0, 0);
+  for (int i = 0; i < 6; ++i) {
+    outside[0] += int(c[i].x < -c[i].w);
+    outside[1] += int(c[i].x > c[i].w);
+    outside[2] += int(c[i].y < -c[i].w);
+    outside[3] += int(c[i].y > c[i].w);
+    outside[4] += int(c[i].z < 0.0);
+    outside[5] += int(c[i].z > c[i].w);
+  }
+  for (int p = 0; p < 6; ++p)
+    if (outside[p] == 6) return true;
+  return false;
+}
+
 void main() {
   outWorldPos[gl_InvocationID] = inWorldPos[gl_InvocationID];
   outNormal[gl_InvocationID] = inNormal[gl_InvocationID];
   outTangent[gl_InvocationID] = inTangent[gl_InvocationID];
   outUv[gl_InvocationID] = inUv[gl_InvocationID];
   if (gl_InvocationID == 0) {
+    if (outsideFrustum()) {
+      gl_TessLevelOuter[0] = gl_TessLevelOuter[1] = gl_TessLevelOuter[2] = 0.0;
+      gl_TessLevelInner[0] = 0.0;
+      return;
+    }
     // Outer level i belongs to the edge opposite vertex i.
     float e0 = edgeLevel(inWorldPos[1], inWorldPos[2]);
     float e1 = edgeLevel(inWorldPos[2], inWorldPos[0]);

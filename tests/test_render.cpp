@@ -176,17 +176,24 @@ TEST_F(RenderTest, PomShadowsOnlyDarken) {
 // lavapipe drops tessellated output silently when one draw makes too many vertices, and cracks
 // would show the background through the surface: inside the scene's silhouette, displacement
 // must cover every pixel that normal mapping covers, at the adaptive default and the maximum level.
+// Close up, most patches are off screen and culled in the control shader: culling must never
+// drop a patch that is visible.
 TEST_F(RenderTest, DisplacementCoversTheSurfaceWithoutHolesOrCracks) {
-  auto inside = erode(coverage(render("normal")), 3);
-  for (float level : {0.0f, 64.0f}) {
-    RenderSettings s;
-    s.tessLevel = level;
-    auto covered = coverage(render("displacement", s));
-    size_t holes = 0;
-    for (size_t i = 0; i < inside.size(); ++i) holes += inside[i] && !covered[i];
-    std::printf("displacement, level %s: %zu of %zu interior pixels not drawn\n", level > 0 ? "64" : "adaptive", holes,
-                count(inside));
-    EXPECT_LE(holes, count(inside) / 500) << "level " << level;
+  RenderSettings close;
+  close.view.camera = {0.0f, 40.0f, 1.4f};
+  for (const RenderSettings& view : {RenderSettings{}, close}) {
+    auto inside = erode(coverage(render("normal", view)), 3);
+    for (float level : {0.0f, 64.0f}) {
+      RenderSettings s = view;
+      s.tessLevel = level;
+      auto covered = coverage(render("displacement", s));
+      size_t holes = 0;
+      for (size_t i = 0; i < inside.size(); ++i) holes += inside[i] && !covered[i];
+      std::printf("displacement, camera distance %.1f, level %s: %zu of %zu interior pixels not drawn\n",
+                  view.view.camera.z, level > 0 ? "64" : "adaptive", holes, count(inside));
+      EXPECT_GT(count(inside), kWidth * kHeight / 5);
+      EXPECT_LE(holes, count(inside) / 500) << "level " << level;
+    }
   }
 }
 

@@ -425,8 +425,9 @@ void destroyRenderer(const Context& ctx, Renderer& r) {
 
 void checkModeSupported(const Context& ctx, RenderMode mode) {
   if (mode == RenderMode::Displacement && !ctx.tessellation)
-    throw std::runtime_error("--mode displacement needs tessellation shaders, which device '" + ctx.deviceName +
-                             "' does not offer (tessellationShader feature); every other mode works on it");
+    throw std::runtime_error("--mode displacement needs tessellation shaders, which this run does not have (device '" +
+                             ctx.deviceName + "' lacks the tessellationShader feature, or --no-tessellation was given); "
+                             "every other mode works without them");
 }
 
 void recordViews(VkCommandBuffer cmd, const Context& ctx, Renderer& r, const SceneGpu& scene,
