@@ -258,15 +258,7 @@ NormalMapStats computeNormalMapGpu(const Context& ctx, NormalMapPass& pass, cons
     recordNormalMap(cmd, ctx, pass, set, field.width, row1 - row0, settings, encoding);
     timePassEnd(cmd, timer, t);
     // Make the shader's writes visible to the host's reads of the mapped buffer.
-    VkMemoryBarrier2 barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
-    barrier.srcStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
-    barrier.srcAccessMask = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
-    barrier.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
-    barrier.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
-    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-    dep.memoryBarrierCount = 1;
-    dep.pMemoryBarriers = &barrier;
-    vkCmdPipelineBarrier2(cmd, &dep);
+    hostReadBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT);
     submitAndWait(ctx, cmd);
     stats.kernelMs += readGpuTimes(ctx, timer)[0];
 

@@ -46,6 +46,9 @@ void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect,
                   VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess, VkPipelineStageFlags2 dstStage,
                   VkAccessFlags2 dstAccess, uint32_t baseMip = 0, uint32_t mipCount = VK_REMAINING_MIP_LEVELS);
 
+// Makes writes of `srcStage` / `srcAccess` visible to the host's reads of mapped memory.
+void hostReadBarrier(VkCommandBuffer cmd, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess);
+
 // A command buffer recorded and submitted once, then waited for.
 VkCommandBuffer beginOneShot(const Context& ctx);
 void submitAndWait(const Context& ctx, VkCommandBuffer cmd);
