@@ -2,6 +2,8 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include <cmath>
+
 namespace vkdemo {
 
 glm::vec3 directionFromAngles(float azimuthDeg, float elevationDeg) {

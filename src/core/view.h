@@ -1,6 +1,5 @@
 // Camera and light from the command line's angles, and the per-frame uniform block.
 #pragma once
-#include "shared.h"
 
 #include <glm/glm.hpp>
 
