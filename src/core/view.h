@@ -1,4 +1,4 @@
-// Camera and light from the command line's angles, and the per-frame uniform block.
+// Camera and light from the command line's angles.
 #pragma once
 
 #include <glm/glm.hpp>
