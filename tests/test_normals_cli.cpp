@@ -94,7 +94,7 @@ std::vector<float> referenceRgba(const HeightField& field, const NormalMapSettin
 // precision loss, a row flip or a channel swap anywhere on the file path shows as error here.
 TEST(NormalsCli, Png16SmoothFieldMatchesAnalyticNormals) {
   TempDir dir;
-  SineField sine = makeSineField(1024, 1024, 100.0, 8.0, 25.0);
+  SineField sine = smoothSineField();
   HeightField field = sine.sample();
   writeImage(dir.path("height.png"), 1024, 1024, 1, OIIO::TypeDesc::UINT16, field.h);
   for (bool cpu : {false, true}) {
@@ -121,7 +121,7 @@ TEST(NormalsCli, Png16SmoothFieldMatchesAnalyticNormals) {
 
 TEST(NormalsCli, FloatExrSmoothFieldCentral4) {
   TempDir dir;
-  SineField sine = makeSineField(1024, 1024, 100.0, 8.0, 25.0);
+  SineField sine = smoothSineField();
   HeightField field = sine.sample();
   writeImage(dir.path("height.exr"), 1024, 1024, 1, OIIO::TypeDesc::FLOAT, field.h);
   for (bool cpu : {false, true}) {

@@ -10,51 +10,17 @@ using namespace vkdemo::test;
 
 namespace {
 
-AngleStats cpuError(const SineField& sine, const HeightField& field, const NormalMapSettings& s, Encoding e) {
+std::vector<uint8_t> cpuMap(const HeightField& field, const NormalMapSettings& s, Encoding e) {
   std::vector<uint8_t> texels(size_t(field.width) * field.height * bytesPerTexel(e));
   normalMapCpu(field, s, e, texels.data());
-  return normalMapError(field.width, field.height, e, texels.data(),
-                        [&](int i, int j) { return sine.normalAtTexel(i, j, s.strength); });
+  return texels;
 }
 
 } // namespace
 
-TEST(NormalsCpu, SmoothFieldDefaultFilterMatchesAnalyticNormals) {
-  SineField sine = makeSineField(1024, 1024, 100.0, 8.0, 25.0);
-  HeightField field = sine.sample();
-  NormalMapSettings s;
-  s.filter = GradientFilter::Central4; // the default for 16-bit and float sources (checked through the CLI)
-  AngleStats e16 = cpuError(sine, field, s, Encoding::Unorm16);
-  report("cpu smooth central4 16-bit", e16);
-  EXPECT_LE(e16.mean, 0.02);
-  EXPECT_LE(e16.p99, 0.045);
-  AngleStats e32 = cpuError(sine, field, s, Encoding::Float32);
-  report("cpu smooth central4 float", e32);
-  EXPECT_LE(e32.mean, 0.006);
-  AngleStats e8 = cpuError(sine, field, s, Encoding::Unorm8);
-  report("cpu smooth central4 8-bit", e8);
-  EXPECT_LE(e8.mean, 0.2);
-  EXPECT_LE(e8.p99, 0.35);
-}
+TEST(NormalsCpu, SmoothFieldDefaultFilterMatchesAnalyticNormals) { expectSmoothFieldAccuracy("cpu", cpuMap); }
 
-TEST(NormalsCpu, FineFieldCentral4IsTenTimesBetterThan3x3) {
-  SineField sine = makeSineField(1024, 1024, 16.0, 8.0, 25.0);
-  HeightField field = sine.sample();
-  double mean[4];
-  for (GradientFilter f : kFilters) {
-    NormalMapSettings s;
-    s.filter = f;
-    AngleStats a = cpuError(sine, field, s, Encoding::Unorm16);
-    report((std::string("cpu fine (16 texels) 16-bit ") + toString(f)).c_str(), a);
-    mean[int(f)] = a.mean;
-    if (f == GradientFilter::Central4) {
-      EXPECT_LE(a.mean, 0.02);
-      EXPECT_LE(a.p99, 0.05);
-    }
-  }
-  EXPECT_LE(10.0 * mean[int(GradientFilter::Central4)], mean[int(GradientFilter::Sobel)]);
-  EXPECT_LE(10.0 * mean[int(GradientFilter::Central4)], mean[int(GradientFilter::Scharr)]);
-}
+TEST(NormalsCpu, FineFieldCentral4IsTenTimesBetterThan3x3) { expectFineFieldRanking("cpu", cpuMap); }
 
 TEST(NormalsCpu, FlatInputEncodesTo128_128_255) {
   HeightField field{9, 7, 8, std::vector<float>(63, 0.37f)};

@@ -62,46 +62,15 @@ HeightField noiseField(int w, int h, unsigned seed) {
 } // namespace
 
 TEST_F(NormalsGpu, SmoothFieldMatchesAnalyticNormals) {
-  SineField sine = makeSineField(1024, 1024, 100.0, 8.0, 25.0);
-  HeightField field = sine.sample();
-  NormalMapSettings s;
-  s.filter = GradientFilter::Central4; // the default for 16-bit and float sources (checked through the CLI)
-  auto expected = [&](int i, int j) { return sine.normalAtTexel(i, j, s.strength); };
-  auto m16 = gpuMap(field, s, Encoding::Unorm16);
-  AngleStats e16 = normalMapError(1024, 1024, Encoding::Unorm16, m16.data(), expected);
-  report("gpu smooth central4 16-bit", e16);
-  EXPECT_LE(e16.mean, 0.02);
-  EXPECT_LE(e16.p99, 0.045);
-  auto m32 = gpuMap(field, s, Encoding::Float32);
-  AngleStats e32 = normalMapError(1024, 1024, Encoding::Float32, m32.data(), expected);
-  report("gpu smooth central4 float", e32);
-  EXPECT_LE(e32.mean, 0.006);
-  auto m8 = gpuMap(field, s, Encoding::Unorm8);
-  AngleStats e8 = normalMapError(1024, 1024, Encoding::Unorm8, m8.data(), expected);
-  report("gpu smooth central4 8-bit", e8);
-  EXPECT_LE(e8.mean, 0.2);
-  EXPECT_LE(e8.p99, 0.35);
+  expectSmoothFieldAccuracy("gpu", [&](const HeightField& f, const NormalMapSettings& s, Encoding e) {
+    return gpuMap(f, s, e);
+  });
 }
 
 TEST_F(NormalsGpu, FineFieldCentral4IsTenTimesBetterThan3x3) {
-  SineField sine = makeSineField(1024, 1024, 16.0, 8.0, 25.0);
-  HeightField field = sine.sample();
-  double mean[4];
-  for (GradientFilter f : kFilters) {
-    NormalMapSettings s;
-    s.filter = f;
-    auto m = gpuMap(field, s, Encoding::Unorm16);
-    AngleStats a = normalMapError(1024, 1024, Encoding::Unorm16, m.data(),
-                                  [&](int i, int j) { return sine.normalAtTexel(i, j, s.strength); });
-    report((std::string("gpu fine (16 texels) 16-bit ") + toString(f)).c_str(), a);
-    mean[int(f)] = a.mean;
-    if (f == GradientFilter::Central4) {
-      EXPECT_LE(a.mean, 0.02);
-      EXPECT_LE(a.p99, 0.05);
-    }
-  }
-  EXPECT_LE(10.0 * mean[int(GradientFilter::Central4)], mean[int(GradientFilter::Sobel)]);
-  EXPECT_LE(10.0 * mean[int(GradientFilter::Central4)], mean[int(GradientFilter::Scharr)]);
+  expectFineFieldRanking("gpu", [&](const HeightField& f, const NormalMapSettings& s, Encoding e) {
+    return gpuMap(f, s, e);
+  });
 }
 
 // Sizes that are not multiples of the workgroup width or of NORMALMAP_ROWS, and the tiny ones
