@@ -62,6 +62,12 @@ void copyBufferToLevel0(VkCommandBuffer cmd, const Buffer& src, const Image& dst
   vkCmdCopyBufferToImage(cmd, src.buffer, dst.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
 }
 
+// Every stage of the scene pipelines: the tessellation stages exist only where the device has them.
+VkShaderStageFlags sceneStages(const Context& ctx) {
+  return VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT |
+         (ctx.tessellation ? VK_SHADER_STAGE_TESSELLATION_CONTROL_BIT | VK_SHADER_STAGE_TESSELLATION_EVALUATION_BIT : 0);
+}
+
 // Steep, POM and their shadows divide by the view (or light) direction's cosine to the normal;
 // clamping it caps a ray's texture shift at D / 0.12 (about 8 D) at grazing angles.
 constexpr float kMinViewCosine = 0.12f;
@@ -340,27 +346,14 @@ VkPipeline createScenePipeline(const Context& ctx, const Renderer& r, const Scen
 void createRenderer(const Context& ctx, Renderer& r, const SceneGpu& scene, VkFormat colorFormat, VkFormat depthFormat) {
   r.colorFormat = colorFormat;
   r.depthFormat = depthFormat;
-  const VkShaderStageFlags sceneStages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT |
-                                         (ctx.tessellation ? VK_SHADER_STAGE_TESSELLATION_CONTROL_BIT |
-                                                                 VK_SHADER_STAGE_TESSELLATION_EVALUATION_BIT
-                                                           : 0);
+  const VkShaderStageFlags stages = sceneStages(ctx);
   VkDescriptorSetLayoutBinding bindings[4] = {
-      {SCENE_BINDING_FRAME, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, sceneStages, nullptr},
-      {SCENE_BINDING_ALBEDO, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, sceneStages, nullptr},
-      {SCENE_BINDING_NORMALS, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, sceneStages, nullptr},
-      {SCENE_BINDING_HEIGHTS, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, sceneStages, nullptr},
+      {SCENE_BINDING_FRAME, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, stages, nullptr},
+      {SCENE_BINDING_ALBEDO, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stages, nullptr},
+      {SCENE_BINDING_NORMALS, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stages, nullptr},
+      {SCENE_BINDING_HEIGHTS, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stages, nullptr},
   };
-  VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-  setInfo.bindingCount = 4;
-  setInfo.pBindings = bindings;
-  VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &setInfo, nullptr, &r.setLayout));
-  VkPushConstantRange push{sceneStages, 0, sizeof(shader::DrawConstants)};
-  VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  layoutInfo.setLayoutCount = 1;
-  layoutInfo.pSetLayouts = &r.setLayout;
-  layoutInfo.pushConstantRangeCount = 1;
-  layoutInfo.pPushConstantRanges = &push;
-  VK_CHECK(vkCreatePipelineLayout(ctx.device, &layoutInfo, nullptr, &r.layout));
+  createPipelineLayout(ctx, bindings, 4, {stages, 0, sizeof(shader::DrawConstants)}, r.setLayout, r.layout);
 
   VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1}, {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 3}};
   VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
@@ -445,10 +438,7 @@ void recordViews(VkCommandBuffer cmd, const Context& ctx, Renderer& r, const Sce
   std::memcpy(r.uniforms.mapped, &uniforms, sizeof(uniforms));
   flushBuffer(ctx, r.uniforms);
 
-  const VkShaderStageFlags pushStages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT |
-                                        (ctx.tessellation ? VK_SHADER_STAGE_TESSELLATION_CONTROL_BIT |
-                                                                VK_SHADER_STAGE_TESSELLATION_EVALUATION_BIT
-                                                          : 0);
+  const VkShaderStageFlags pushStages = sceneStages(ctx);
   for (size_t i = 0; i < views.size(); ++i) {
     const View& view = views[i];
     if (i > 0) {

@@ -230,6 +230,20 @@ std::vector<double> readGpuTimes(const Context& ctx, const GpuTimer& timer) {
   return ms;
 }
 
+void createPipelineLayout(const Context& ctx, const VkDescriptorSetLayoutBinding* bindings, uint32_t bindingCount,
+                          VkPushConstantRange push, VkDescriptorSetLayout& setLayout, VkPipelineLayout& layout) {
+  VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  setInfo.bindingCount = bindingCount;
+  setInfo.pBindings = bindings;
+  VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &setInfo, nullptr, &setLayout));
+  VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  layoutInfo.setLayoutCount = 1;
+  layoutInfo.pSetLayouts = &setLayout;
+  layoutInfo.pushConstantRangeCount = 1;
+  layoutInfo.pPushConstantRanges = &push;
+  VK_CHECK(vkCreatePipelineLayout(ctx.device, &layoutInfo, nullptr, &layout));
+}
+
 VkShaderModule loadShader(const Context& ctx, const char* name) {
   for (const auto& s : embeddedShaders()) {
     if (std::strcmp(s.name, name) == 0) {

@@ -72,4 +72,8 @@ std::vector<double> readGpuTimes(const Context& ctx, const GpuTimer& timer);
 
 VkShaderModule loadShader(const Context& ctx, const char* name); // name: "normalmap.comp"
 
+// One descriptor set layout with `bindings`, and a pipeline layout of that set plus `push`.
+void createPipelineLayout(const Context& ctx, const VkDescriptorSetLayoutBinding* bindings, uint32_t bindingCount,
+                          VkPushConstantRange push, VkDescriptorSetLayout& setLayout, VkPipelineLayout& layout);
+
 } // namespace vkdemo
