@@ -12,11 +12,13 @@ layout(location = 0) in vec3 inWorldPos[];
 layout(location = 1) in vec3 inNormal[];
 layout(location = 2) in vec4 inTangent[];
 layout(location = 3) in vec2 inUv[];
+layout(location = 4) in vec2 inUv1[];
 
 layout(location = 0) out vec3 outWorldPos[];
 layout(location = 1) out vec3 outNormal[];
 layout(location = 2) out vec4 outTangent[];
 layout(location = 3) out vec2 outUv[];
+layout(location = 4) out vec2 outUv1[];
 
 vec2 toPixels(vec3 world) {
   vec4 clip = frame.viewProj * vec4(world, 1.0);
@@ -61,6 +63,7 @@ void main() {
   outNormal[gl_InvocationID] = inNormal[gl_InvocationID];
   outTangent[gl_InvocationID] = inTangent[gl_InvocationID];
   outUv[gl_InvocationID] = inUv[gl_InvocationID];
+  outUv1[gl_InvocationID] = inUv1[gl_InvocationID];
   if (gl_InvocationID == 0) {
     if (outsideFrustum()) {
       gl_TessLevelOuter[0] = gl_TessLevelOuter[1] = gl_TessLevelOuter[2] = 0.0;

@@ -1,6 +1,6 @@
 #version 460
 // Every shading mode of SPEC.md §5, one pipeline per mode (MODE is a specialisation constant,
-// so each pipeline contains only its own technique).
+// so each pipeline contains only its own technique), lit the way glTF 2.0 says (pbr.glsl).
 #extension GL_GOOGLE_include_directive : require
 #include "shared.h"
 #include "include/scene_interface.glsl"
@@ -8,7 +8,7 @@
 #include "include/bump.glsl"
 #include "include/parallax.glsl"
 #include "include/pom.glsl"
-#include "include/lighting.glsl"
+#include "include/pbr.glsl"
 
 layout(constant_id = 0) const int MODE = MODE_NORMAL;
 
@@ -16,38 +16,111 @@ layout(location = 0) in vec3 inWorldPos;
 layout(location = 1) in vec3 inNormal;
 layout(location = 2) in vec4 inTangent;
 layout(location = 3) in vec2 inUv;
+layout(location = 4) in vec2 inUv1;
 
 layout(location = 0) out vec4 outColor;
 
+// Texture coordinates per set, and their screen derivatives, taken before any branch: inside
+// non-uniform control flow implicit derivatives are undefined (see pom.glsl). Plain variables,
+// not arrays: a dynamically indexed local array goes to scratch memory on llvmpipe (10x slower).
+vec2 uv0, uv1, dx0, dy0, dx1, dy1;
+
+vec4 sampleSet(sampler2D map, float set) {
+  return set > 0.5 ? textureGrad(map, uv1, dx1, dy1) : textureGrad(map, uv0, dx0, dy0);
+}
+
+vec4 debugColor(int channel, vec3 n, vec3 ng, vec3 t, vec3 b, float w, vec2 uv, vec3 texel, float h) {
+  if (channel == DEBUG_NORMAL) return vec4(0.5 * n + 0.5, 1.0);
+  if (channel == DEBUG_GEOMETRY_NORMAL) return vec4(0.5 * ng + 0.5, 1.0);
+  if (channel == DEBUG_TANGENT) return vec4(0.5 * t + 0.5, 1.0);
+  if (channel == DEBUG_BITANGENT) return vec4(0.5 * b + 0.5, 1.0);
+  if (channel == DEBUG_UV) return vec4(uv, 0.0, 1.0);
+  if (channel == DEBUG_NORMAL_TEXTURE) return vec4(texel, 1.0);
+  if (channel == DEBUG_HEIGHT) return vec4(vec3(h), 1.0);
+  return vec4(vec3(0.5 * w + 0.5), 1.0); // DEBUG_HANDEDNESS
+}
+
 void main() {
-  // Interpolation shortens and skews the frame: renormalise, re-orthogonalise, rebuild B' = m N×T'.
+  uv0 = inUv;
+  uv1 = inUv1;
+  dx0 = dFdx(uv0);
+  dy0 = dFdy(uv0);
+  dx1 = dFdx(uv1);
+  dy1 = dFdy(uv1);
+  // The tangent frame. Seed frame (SPEC.md §4, step 3): renormalise, re-orthogonalise, rebuild
+  // B' = m N×T'. Otherwise the frame as interpolated: B = w·N×T with N, T unnormalised, the
+  // transform MikkTSpace's bakers invert.
+  float w = inTangent.w < 0.0 ? -1.0 : 1.0;
   vec3 n = normalize(inNormal);
-  vec3 t = normalize(inTangent.xyz - dot(inTangent.xyz, n) * n);
-  vec3 b = inTangent.w * cross(n, t);
-  mat3 tbn = mat3(t, b, n); // tangent → world
+  vec3 t, b;
+  if (frame.debug.y > 0.5) {
+    t = normalize(inTangent.xyz - dot(inTangent.xyz, n) * n);
+    b = w * cross(n, t);
+  } else {
+    t = inTangent.xyz;
+    b = w * cross(inNormal, inTangent.xyz);
+  }
+  vec3 tn = frame.debug.y > 0.5 ? n : inNormal;
+  // Double-sided: a back face is lit as the front of a surface facing the other way, so the
+  // whole frame turns over (glTF: "back-face normals MUST be reversed"; the tangent and
+  // bitangent with it, so the normal map's relief turns over too).
+  if (material.alpha.z > 0.5 && !gl_FrontFacing) {
+    n = -n;
+    tn = -tn;
+    t = -t;
+    b = -b;
+  }
+  mat3 tbn = mat3(t, b, tn); // tangent → world
   vec3 v = normalize(frame.cameraPos.xyz - inWorldPos);
   vec3 l = frame.lightDir.xyz;
-  vec3 viewTs = transpose(tbn) * v; // orthonormal, so the transpose is the inverse
+  // Tangent space of an orthonormal frame: the transpose is the inverse.
+  mat3 toTangent = transpose(mat3(normalize(t), normalize(b), n));
+  vec3 viewTs = toTangent * v;
 
-  // Derivatives of the unshifted uv, before any branch: see pom.glsl.
-  vec2 uv = inUv;
-  vec2 dx = dFdx(uv), dy = dFdy(uv);
+  // Relief modes move the height texture's coordinates (the normal texture's set); textures on
+  // the same set move with them.
+  bool set1 = material.texCoords1.y > 0.5;
+  vec2 uv = set1 ? uv1 : uv0, dx = set1 ? dx1 : dx0, dy = set1 ? dy1 : dy0;
   float shadow = 1.0;
-
   if (MODE == MODE_PARALLAX) {
     uv = parallaxUv(uv, viewTs, dx, dy);
   } else if (MODE == MODE_STEEP || MODE == MODE_POM) {
     ReliefHit hit = marchRelief(uv, viewTs, dx, dy, MODE == MODE_POM);
     uv = hit.uv;
-    if (MODE == MODE_POM && frame.layers.z > 0.5) shadow = reliefShadow(hit, transpose(tbn) * l, dx, dy);
+    if (MODE == MODE_POM && frame.layers.z > 0.5) shadow = reliefShadow(hit, toTangent * l, dx, dy);
   }
+  if (set1) uv1 = uv;
+  else uv0 = uv;
+  vec4 baseColor = material.baseColorFactor * sampleSet(baseColorMap, material.texCoords0.x);
+  if (int(material.alpha.x) == ALPHA_MASK && baseColor.a < material.alpha.y) discard;
 
+  vec3 texel = sampleSet(normalMap, material.texCoords0.z).rgb;
   vec3 normalTs;
   if (MODE == MODE_DIFFUSE) normalTs = vec3(0.0, 0.0, 1.0);
   else if (MODE == MODE_BUMP) normalTs = bumpNormal(uv, dx, dy);
-  else normalTs = normalize(2.0 * textureGrad(normalMap, uv, dx, dy).xyz - 1.0); // SPEC.md §1 decode
+  else normalTs = normalize((2.0 * texel - 1.0) * vec3(material.pbr.zz, 1.0)); // SPEC.md §1 decode, glTF scale
+  vec3 shadingN = normalize(tbn * normalTs);
 
-  vec3 albedo = textureGrad(albedoMap, uv, dx, dy).rgb; // sRGB texture: already linear here
-  vec3 lit = shade(albedo, normalize(tbn * normalTs), n, l, v, shadow);
-  outColor = vec4(lit, 1.0);
+  int channel = int(frame.debug.x);
+  if (channel != DEBUG_NONE) {
+    float h = textureGrad(heightMap, uv, dx, dy).r;
+    outColor = debugColor(channel, shadingN, n, normalize(t), normalize(b), w, uv, texel, h);
+    return;
+  }
+
+  vec4 mr = sampleSet(metallicRoughnessMap, material.texCoords0.y);
+  SurfacePbr s;
+  s.baseColor = baseColor.rgb;
+  s.metallic = clamp(material.pbr.x * mr.b, 0.0, 1.0);
+  s.roughness = clamp(material.pbr.y * mr.g, 0.03, 1.0);
+  s.occlusion = mix(1.0, sampleSet(occlusionMap, material.texCoords0.w).r, material.pbr.w);
+  s.emissive = material.emissive.rgb * sampleSet(emissiveMap, material.texCoords1.x).rgb;
+
+  // A mapped normal can face a light that the surface itself faces away from; fade the direct
+  // light with the geometric term so backs are not lit.
+  float facing = smoothstep(-0.05, 0.15, dot(n, l));
+  vec3 color = shadeDirectional(s, shadingN, v, l, frame.lightColor.rgb) * shadow * facing;
+  color += shadeEnvironment(s, shadingN, v) + s.emissive;
+  float alpha = int(material.alpha.x) == ALPHA_BLEND ? baseColor.a : 1.0;
+  outColor = vec4(color, alpha);
 }

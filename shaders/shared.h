@@ -64,28 +64,80 @@ struct NormalMapParams {
 #define MODE_POM 5
 #define MODE_DISPLACEMENT 6
 
+// Set 0: per frame. Set 1: per material.
 #define SCENE_BINDING_FRAME 0
-#define SCENE_BINDING_ALBEDO 1
-#define SCENE_BINDING_NORMALS 2
-#define SCENE_BINDING_HEIGHTS 3
+#define SCENE_BINDING_ENV_SPECULAR 1   // equirectangular radiance, mip level = roughness · (levels − 1)
+#define SCENE_BINDING_ENV_IRRADIANCE 2 // equirectangular (1/π)∫L cos: Lambert's outgoing radiance per unit albedo
+#define SCENE_BINDING_BRDF_LUT 3       // split-sum scale and bias by (N·V, roughness)
+
+#define MATERIAL_BINDING_UNIFORMS 0
+#define MATERIAL_BINDING_BASE_COLOR 1
+#define MATERIAL_BINDING_METALLIC_ROUGHNESS 2
+#define MATERIAL_BINDING_NORMAL 3
+#define MATERIAL_BINDING_OCCLUSION 4
+#define MATERIAL_BINDING_EMISSIVE 5
+#define MATERIAL_BINDING_HEIGHT 6
+#define MATERIAL_BINDING_COUNT 7
+
+// --debug channels (FrameUniforms.debug.x): vectors written as 0.5·v + 0.5, unlit.
+#define DEBUG_NONE 0
+#define DEBUG_NORMAL 1          // world-space shading normal after the normal map
+#define DEBUG_GEOMETRY_NORMAL 2 // interpolated vertex normal (flipped on back faces of double-sided materials)
+#define DEBUG_TANGENT 3
+#define DEBUG_BITANGENT 4       // B' = w·N×T' as the shader builds it
+#define DEBUG_UV 5              // texture coordinates of the normal texture's set, (s, t, 0)
+#define DEBUG_NORMAL_TEXTURE 6  // the normal texel as read (after any parallax shift)
+#define DEBUG_HEIGHT 7          // the height as read (after any parallax shift)
+#define DEBUG_HANDEDNESS 8      // 0.5·w + 0.5: 1 for w = +1, 0 for w = −1
+
+#define ALPHA_OPAQUE 0
+#define ALPHA_MASK 1
+#define ALPHA_BLEND 2
+
+// Environment prefiltering (env_*.comp.glsl, brdf_lut.comp.glsl).
+#define ENV_GROUP 8
+#define ENV_SPECULAR_WIDTH 512 // level 0; each level halves
+#define ENV_SPECULAR_LEVELS 6
+#define ENV_IRRADIANCE_WIDTH 64
+#define BRDF_LUT_SIZE 64
+#define ENV_BINDING_SOURCE 0
+#define ENV_BINDING_TARGET 1
+
+struct EnvParams {
+  vec4 params; // x: roughness of the level written, y: source level-0 width, z: samples, w: target width
+};
 
 // std140: vec4s only, so C++ and GLSL agree without padding rules.
 struct FrameUniforms {
   mat4 viewProj;
   vec4 cameraPos;  // xyz: world position of the eye
   vec4 lightDir;   // xyz: unit vector toward the light (world)
+  vec4 lightColor; // rgb: illuminance of the directional light (its radiance × solid angle); w: environment intensity
   // x: relief depth D in world units (the surface is the mesh moved by D·(h − 1) along N),
-  // y: world size of one texture repeat, z: texture width in texels,
   // w: smallest view/light cosine steep, pom and shadows divide by (kMinViewCosine)
   vec4 relief;
   vec4 layers;     // x, y: min and max layers (steep, pom); z: 1 = pom self-shadowing
   vec4 tess;       // x: fixed level (0 = adaptive), y: target edge length in px, z: max level,
                    // w: world size of a pixel at unit distance (2 tan(fovY/2) / view height)
   vec4 viewport;   // xy: size of the view in pixels
+  vec4 debug;      // x: DEBUG_* channel; y: 1 = seed frame (renormalise, re-orthogonalise), 0 = as interpolated
+};
+
+struct MaterialUniforms {
+  vec4 baseColorFactor;
+  vec4 emissive;   // rgb: emissive factor
+  vec4 pbr;        // x: metallic, y: roughness, z: normal scale, w: occlusion strength
+  vec4 alpha;      // x: ALPHA_* mode, y: cutoff, z: 1 = double-sided
+  vec4 texCoords0; // texture coordinate set of base colour, metallic-roughness, normal, occlusion
+  vec4 texCoords1; // x: emissive, y: height (always the normal texture's set)
 };
 
 struct DrawConstants {
-  mat4 model; // rigid (rotation, translation, uniform scale): normals use its upper 3×3
+  mat4 model;
+  vec4 normalMatrix[3]; // columns of the inverse transpose of model's upper 3×3 (w unused)
+  // x: world units per unit of texture coordinate (tangent-space offsets ↔ uv offsets),
+  // y: sign of det(model): a mirroring transform flips the bitangent
+  vec4 params;
 };
 
 #ifndef VKDEMO_GLSL

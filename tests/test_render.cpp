@@ -1,6 +1,7 @@
 // The renderer on lavapipe: goldens per mode, the approximation ladder against displacement,
 // coverage (no missing pixels, no cracks), validation, and the command line's errors.
 #include "core/builtin_scene.h"
+#include "core/environment.h"
 #include "core/image_io.h"
 #include "gpu/frame.h"
 #include "test_util.h"
@@ -18,14 +19,18 @@ constexpr uint32_t kWidth = 320, kHeight = 180; // small: CI renders every mode 
 // One scene and one setup for every test of the suite; each test still gets its own validated context.
 class RenderTest : public GpuTest {
 protected:
-  static BuiltinScene& scene() {
-    static BuiltinScene s = makeBuiltinScene();
+  static Scene& scene() {
+    static Scene s = makeBuiltinScene();
     return s;
+  }
+  static EnvironmentImage& sky() {
+    static EnvironmentImage e = makeSkyEnvironment();
+    return e;
   }
   FrameSetup setup;
   void SetUp() override {
     GpuTest::SetUp();
-    createFrameSetup(ctx, setup, scene(), RenderSettings{}.heightScale, kWidth, kHeight);
+    createFrameSetup(ctx, setup, scene(), sky(), RenderSettings{}.heightScale, kWidth, kHeight);
   }
   void TearDown() override {
     destroyFrameSetup(ctx, setup);
@@ -265,7 +270,8 @@ TEST(RenderCli, BadInputGivesOneLineAndFails) {
       {"--size", "0x0"},
       {"--size", "20000x20000"},
       {"--size", "big"},
-      {"--camera", "1,2"},
+      {"--camera", "1"},
+      {"--camera", "1,2,3,4"},
       {"--camera", "a,b,c"},
       {"--camera", "0,95,3"},
       {"--camera", "0,30,-1"},

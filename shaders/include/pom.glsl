@@ -20,7 +20,7 @@ float depthAtLod(vec2 uv, float lod) { return 1.0 - textureLod(heightMap, uv, lo
 // A whole number, so that `layers` steps of 1/layers reach exactly from one end to the other.
 float layerCount(vec2 shiftUv, float cosAngle, float lod) {
   float byAngle = mix(frame.layers.y, frame.layers.x, clamp(cosAngle, 0.0, 1.0));
-  float texelsCrossed = length(shiftUv) * frame.relief.z * exp2(-lod);
+  float texelsCrossed = length(shiftUv * heightTexels()) * exp2(-lod);
   return ceil(clamp(min(byAngle, ceil(texelsCrossed) + 1.0), frame.layers.x, frame.layers.y));
 }
 

@@ -21,18 +21,19 @@ struct BenchRenderOptions {
 void benchRender(BenchRenderOptions o) {
   uint32_t width = 0, height = 0;
   resolveRenderOptions(o.render, width, height);
-  BuiltinScene scene = makeBuiltinScene(o.render.textureSize);
+  PreparedScene prepared = prepareScene(o.render);
   GpuSession session(o.render.device, !o.render.noTessellation);
   Context& ctx = session.ctx();
   FrameSetup setup;
   auto t0 = std::chrono::steady_clock::now();
-  createFrameSetup(ctx, setup, scene, o.render.settings.heightScale, width, height);
+  createFrameSetup(ctx, setup, prepared.scene, prepared.environment, o.render.settings.heightScale, width, height);
   double setupMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   std::printf("device: %s\n%ux%u, %d frames per mode (median), texture %d², relief depth %g\n", ctx.deviceName.c_str(),
               width, height, o.frames, o.render.textureSize, o.render.settings.heightScale);
-  std::printf("once per run: setup %.0f ms wall (pipelines, textures); normal map compute %.2f ms GPU, "
-              "uploads + mips %.2f ms GPU\n\n",
-              setupMs, setup.scene.normalMapMs, setup.scene.uploadMs);
+  std::printf("once per run: setup %.0f ms wall (pipelines, textures, environment); normal map compute %.2f ms GPU, "
+              "uploads + mips %.2f ms GPU, environment upload %.2f + prefilter %.2f ms GPU\n\n",
+              setupMs, setup.scene.normalMapMs, setup.scene.uploadMs, setup.scene.environment.uploadMs,
+              setup.scene.environment.prefilterMs);
   std::printf("%-13s %12s %12s %12s %10s\n", "mode", "scene ms", "readback ms", "frame ms", "x normal");
   std::map<RenderMode, double> scenePass;
   std::vector<std::pair<RenderMode, std::pair<double, double>>> rows;
@@ -40,6 +41,7 @@ void benchRender(BenchRenderOptions o) {
     for (int m = 0; m < kRenderModeCount; ++m) {
       RenderMode mode = RenderMode(m);
       if (mode == RenderMode::Displacement && !ctx.tessellation) continue;
+      if (needsHeights(mode) && !setup.scene.hasRelief) continue;
       std::vector<View> views = {View{mode, {{0, 0}, {width, height}}}};
       std::vector<double> sceneMs, readbackMs;
       renderFrame(ctx, setup, views, o.render.settings); // warm-up: first-touch of the attachments
@@ -73,7 +75,7 @@ void benchRender(BenchRenderOptions o) {
 Runner addBenchRenderCommand(CLI::App& bench) {
   auto o = std::make_shared<BenchRenderOptions>();
   o->render.size = "1920x1080";
-  CLI::App* cmd = bench.add_subcommand("render", "Every mode on the built-in scene: median GPU time per pass");
+  CLI::App* cmd = bench.add_subcommand("render", "Every mode on the built-in scene (or --model): median GPU time per pass");
   addRenderOptions(*cmd, o->render);
   cmd->remove_option(cmd->get_option("--mode"));
   cmd->remove_option(cmd->get_option("--output"));

@@ -1,5 +1,7 @@
 #include "cli/render_command.h"
 
+#include "core/builtin_scene.h"
+#include "core/gltf_loader.h"
 #include "core/image_io.h"
 #include "gpu/frame.h"
 
@@ -7,11 +9,22 @@
 #include <OpenImageIO/imagebufalgo.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <regex>
 
 namespace vkdemo {
+
+namespace {
+
+std::vector<std::string> debugChannelNames() {
+  std::vector<std::string> names;
+  for (int c = 0; c < kDebugChannelCount; ++c) names.push_back(toString(DebugChannel(c)));
+  return names;
+}
+
+} // namespace
 
 void addRenderOptions(CLI::App& app, RenderOptions& o) {
   app.add_option("--mode", o.mode,
@@ -19,16 +32,33 @@ void addRenderOptions(CLI::App& app, RenderOptions& o) {
       ->capture_default_str();
   app.add_option("-o,--output", o.output, "Image to write (PNG, or any format OpenImageIO writes). Default: vkdemo-MODE.png");
   app.add_option("--size", o.size, "Image size WxH")->capture_default_str();
+  app.add_option("--model", o.model, "glTF 2.0 model (.gltf or .glb) to render instead of the built-in scene");
+  app.add_option("--height", o.heightFile,
+                 "With --model: height image (SPEC.md heights, 1 = highest) in the uv space of the model's normal "
+                 "texture, for bump, parallax, steep, pom and displacement");
+  app.add_option("--environment", o.environment,
+                 "Equirectangular (2:1) EXR or HDR image lighting the scene (default: a built-in sky with a sharp horizon)");
+  app.add_option("--debug", o.debug,
+                 "Write a measurement instead of a picture: " +
+                     [] {
+                       std::string all;
+                       for (auto& n : debugChannelNames()) all += (all.empty() ? "" : ", ") + n;
+                       return all;
+                     }() +
+                     ". Vectors as 0.5v+0.5, unlit, linear; 16-bit PNG or float EXR keep the precision")
+      ->check(CLI::IsMember(debugChannelNames()));
   app.add_option("--height-scale", o.settings.heightScale,
-                 "Relief depth D in world units, shared by every mode (the slab is 4 units wide; one texture repeat "
-                 "covers 1 unit)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0f, 1.0f));
+                 "Relief depth D in world units, shared by every mode (built-in scene: the slab is 4 units wide and one "
+                 "texture repeat covers 1 unit; default 0.025. Models: default 2% of the model's radius)")
+      ->check(CLI::Range(0.0f, 1e6f))
+      ->each([&o](const std::string&) { o.heightScaleGiven = true; });
   app.add_option("--light", o.light, "Light direction AZ,EL in degrees (default -40,35)")->delimiter(',')->expected(2);
-  app.add_option("--camera", o.camera, "Camera AZ,EL,DIST: degrees around and above the scene, distance in world units "
-                                       "(default 25,28,4.6)")
+  app.add_option("--camera", o.camera,
+                 "Camera AZ,EL[,DIST]: degrees around and above the target, distance in world units. Azimuth 0, "
+                 "elevation 0 looks from +Z toward -Z (glTF's front view). Default 25,28,4.6 on the built-in scene; "
+                 "0,0 framing the whole model with --model")
       ->delimiter(',')
-      ->expected(3);
+      ->expected(2, 3);
   app.add_option("--layers", o.layers, "steep/pom: MIN,MAX layers, chosen by view angle (default 8,48)")
       ->delimiter(',')
       ->expected(2);
@@ -38,7 +68,7 @@ void addRenderOptions(CLI::App& app, RenderOptions& o) {
   app.add_option("--edge-px", o.settings.edgePx, "displacement, adaptive: target edge length in pixels")
       ->capture_default_str()
       ->check(CLI::Range(0.5f, 1000.0f));
-  app.add_option("--texture-size", o.textureSize, "Texels per side of the procedural material")
+  app.add_option("--texture-size", o.textureSize, "Texels per side of the built-in scene's procedural material")
       ->capture_default_str()
       ->check(CLI::Range(16, 8192));
   app.add_flag("--no-tessellation", o.noTessellation,
@@ -47,7 +77,7 @@ void addRenderOptions(CLI::App& app, RenderOptions& o) {
 }
 
 void resolveRenderOptions(RenderOptions& o, uint32_t& width, uint32_t& height) {
-  viewsForMode(o.mode, {1, 1}); // throws on an unknown mode
+  if (o.mode != "compare") parseRenderMode(o.mode); // throws on an unknown mode
   std::smatch m;
   static const std::regex sizeRe(R"(^\s*(\d{1,6})\s*[xX]\s*(\d{1,6})\s*$)");
   if (!std::regex_match(o.size, m, sizeRe)) throw std::runtime_error("--size " + o.size + ": expected WxH, e.g. 1280x720");
@@ -61,17 +91,68 @@ void resolveRenderOptions(RenderOptions& o, uint32_t& width, uint32_t& height) {
     o.settings.view.light = {o.light[0], o.light[1]};
   }
   if (!o.camera.empty()) {
+    if (o.camera.size() < 2) throw std::runtime_error("--camera: expected AZ,EL or AZ,EL,DIST");
     if (o.camera[1] <= -90 || o.camera[1] >= 90) throw std::runtime_error("--camera: elevation must be within (-90, 90)");
-    if (!(o.camera[2] > 0.1f && o.camera[2] < 100.0f))
+    if (o.camera.size() == 3 && o.model.empty() && !(o.camera[2] > 0.1f && o.camera[2] < 100.0f))
       throw std::runtime_error("--camera: distance must be within (0.1, 100) world units");
-    o.settings.view.camera = {o.camera[0], o.camera[1], o.camera[2]};
+    if (o.camera.size() == 3 && !(o.camera[2] > 0.0f && std::isfinite(o.camera[2])))
+      throw std::runtime_error("--camera: distance must be a positive number of world units");
+    o.settings.view.camera.x = o.camera[0];
+    o.settings.view.camera.y = o.camera[1];
+    if (o.camera.size() == 3) o.settings.view.camera.z = o.camera[2];
   }
   if (!o.layers.empty()) {
     if (!(o.layers[0] >= 1 && o.layers[1] >= o.layers[0] && o.layers[1] <= 256))
       throw std::runtime_error("--layers: need 1 <= MIN <= MAX <= 256");
     o.settings.layers = {o.layers[0], o.layers[1]};
   }
+  for (int c = 0; c < kDebugChannelCount; ++c)
+    if (o.debug == toString(DebugChannel(c))) o.settings.debug = DebugChannel(c);
+  if (!o.heightFile.empty() && o.model.empty())
+    throw std::runtime_error("--height " + o.heightFile + ": only with --model (the built-in scene has its own heights)");
   if (o.output.empty()) o.output = "vkdemo-" + o.mode + ".png";
+}
+
+PreparedScene prepareScene(RenderOptions& o) {
+  PreparedScene p;
+  auto t0 = std::chrono::steady_clock::now();
+  p.environment = o.environment.empty() ? makeSkyEnvironment() : readEnvironment(o.environment);
+  if (o.model.empty()) {
+    p.scene = makeBuiltinScene(o.textureSize);
+    return p;
+  }
+  GltfLoadReport report;
+  p.scene = loadGltf(o.model, &report);
+  for (const std::string& w : report.warnings) std::fprintf(stderr, "vkdemo: warning: %s\n", w.c_str());
+  const Bounds bounds = sceneBounds(p.scene);
+  if (!o.heightFile.empty()) {
+    HeightField field = readHeightField(o.heightFile);
+    SceneImage heights;
+    heights.name = o.heightFile;
+    heights.width = field.width;
+    heights.height = field.height;
+    heights.grey = std::move(field.h);
+    p.scene.images.push_back(std::move(heights));
+    // The heights live in the normal texture's uv space; a material without a normal texture
+    // gets its normal map from them, as the built-in scene does.
+    for (SceneMaterial& m : p.scene.materials) {
+      m.height.image = int(p.scene.images.size() - 1);
+      m.height.texCoord = m.normal.present() ? m.normal.texCoord : 0;
+      m.height.sampler = m.normal.present() ? m.normal.sampler : -1;
+      if (!m.normal.present()) m.normalFromHeight = true;
+    }
+  }
+  if (!o.heightScaleGiven) o.settings.heightScale = 0.02f * bounds.radius();
+  // Models: front view (glTF's +Z) unless asked otherwise, framed to their bounds.
+  if (o.camera.empty()) o.settings.view.camera = {0.0f, 0.0f, 0.0f};
+  frameBounds(o.settings.view, bounds.center(), bounds.radius(), o.camera.size() == 3 ? o.camera[2] : 0.0f);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("loaded %s: %zu triangles in %zu primitives, %zu materials; tangents from the file for %zu, computed for %zu; "
+              "%.0f ms (parse %.0f, images %.0f, meshes %.0f, tangents %.0f)\n",
+              o.model.c_str(), report.triangles, p.scene.objects.size(), p.scene.materials.size() - 1,
+              report.primitivesWithTangents, report.primitivesTangentsComputed, ms, report.parseMs, report.imagesMs,
+              report.meshesMs, report.tangentsMs);
+  return p;
 }
 
 namespace {
@@ -101,6 +182,35 @@ void drawLabels(std::vector<uint8_t>& rgba, int width, int height, const std::ve
   for (size_t i = 3; i < rgba.size(); i += 4) rgba[i] = 255;
 }
 
+// A debug image keeps what the shader wrote: floats in EXR/HDR, 16 bits in PNG/TIFF, else 8.
+void writeMeasurement(const std::string& path, int width, int height, const std::vector<float>& rgba) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (isFloatImageFormat(path)) {
+    ImageFileWriter writer(path, width, height, 3, OIIO::TypeDesc::FLOAT);
+    writer.writeRows(0, height, rgba.data(), 4 * sizeof(float));
+    writer.commit();
+    return;
+  }
+  const bool deep = ext == ".png" || ext == ".tif" || ext == ".tiff";
+  const float scale = deep ? 65535.0f : 255.0f;
+  std::vector<uint16_t> q(rgba.size());
+  for (size_t i = 0; i < rgba.size(); ++i) {
+    const float v = std::isfinite(rgba[i]) ? std::clamp(rgba[i], 0.0f, 1.0f) : 0.0f;
+    q[i] = uint16_t(v * scale + 0.5f);
+  }
+  if (deep) {
+    ImageFileWriter writer(path, width, height, 3, OIIO::TypeDesc::UINT16);
+    writer.writeRows(0, height, q.data(), 4 * sizeof(uint16_t));
+    writer.commit();
+  } else {
+    std::vector<uint8_t> b(q.begin(), q.end());
+    ImageFileWriter writer(path, width, height, 3, OIIO::TypeDesc::UINT8);
+    writer.writeRows(0, height, b.data(), 4);
+    writer.commit();
+  }
+}
+
 } // namespace
 
 void runRender(RenderOptions o) {
@@ -108,34 +218,50 @@ void runRender(RenderOptions o) {
   resolveRenderOptions(o, width, height);
   checkOutputPath(o.output);
   auto start = std::chrono::steady_clock::now();
-  BuiltinScene scene = makeBuiltinScene(o.textureSize);
+  PreparedScene prepared = prepareScene(o);
+  bool relief = true;
+  for (const SceneObject& obj : prepared.scene.objects)
+    relief = relief && prepared.scene.materials[size_t(obj.material)].height.present();
+  auto views = viewsForMode(o.mode, {width, height}, relief);
+  for (const View& v : views)
+    if (needsHeights(v.mode) && !relief)
+      throw std::runtime_error("--mode " + o.mode + " needs heights, and " + o.model +
+                               " has none: pass --height FILE (a height image in the uv space of its normal texture), "
+                               "or use --mode normal or diffuse");
   GpuSession session(o.device, !o.noTessellation);
   Context& ctx = session.ctx();
-  auto views = viewsForMode(o.mode, {width, height});
-  for (const View& v : views) checkModeSupported(ctx, v.mode);
 
+  const bool debug = o.settings.debug != DebugChannel::None;
   FrameSetup setup;
   Frame frame;
   try {
-    createFrameSetup(ctx, setup, scene, o.settings.heightScale, width, height);
+    createFrameSetup(ctx, setup, prepared.scene, prepared.environment, o.settings.heightScale, width, height, debug);
     frame = renderFrame(ctx, setup, views, o.settings);
   } catch (...) {
     destroyFrameSetup(ctx, setup);
     throw;
   }
-  double normalMs = setup.scene.normalMapMs, uploadMs = setup.scene.uploadMs;
-  float strength = setup.scene.normalStrength;
+  const SceneGpu& sg = setup.scene;
+  double normalMs = sg.normalMapMs, uploadMs = sg.uploadMs, envMs = sg.environment.uploadMs + sg.environment.prefilterMs;
+  float strength = sg.normalStrength;
   destroyFrameSetup(ctx, setup);
   session.finish();
 
-  if (o.mode == "compare") drawLabels(frame.rgba, int(width), int(height), views);
-  writeRgba8(o.output, int(width), int(height), frame.rgba.data());
+  if (debug) {
+    writeMeasurement(o.output, int(width), int(height), frame.values);
+  } else {
+    if (o.mode == "compare") drawLabels(frame.rgba, int(width), int(height), views);
+    writeRgba8(o.output, int(width), int(height), frame.rgba.data());
+  }
   double wallMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 
-  std::printf("wrote %s (%ux%u, mode %s, relief depth %g, normal map strength %.1f texels/unit, on %s)\n",
-              std::filesystem::absolute(o.output).string().c_str(), width, height, o.mode.c_str(),
-              o.settings.heightScale, strength, ctx.deviceName.c_str());
-  std::printf("GPU time per pass: normal map (compute) %.2f ms, texture upload + mips %.2f ms", normalMs, uploadMs);
+  std::printf("wrote %s (%ux%u, mode %s%s%s, relief depth %g", std::filesystem::absolute(o.output).string().c_str(), width,
+              height, o.mode.c_str(), debug ? ", debug " : "", debug ? o.debug.c_str() : "", o.settings.heightScale);
+  if (strength > 0.0f) std::printf(", normal map strength %.1f texels/unit", strength);
+  std::printf(", on %s)\n", ctx.deviceName.c_str());
+  std::printf("GPU time per pass: environment (upload + prefilter) %.2f ms", envMs);
+  if (normalMs > 0.0) std::printf(", normal map (compute) %.2f ms", normalMs);
+  std::printf(", texture upload + mips %.2f ms", uploadMs);
   for (auto& [name, ms] : frame.passMs) std::printf(", %s %.2f ms", name.c_str(), ms);
   std::printf("; wall %.0f ms\n", wallMs);
 }

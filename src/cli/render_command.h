@@ -1,6 +1,9 @@
-// The default command: `vkdemo [--mode M] ...` renders the built-in scene offscreen to an image.
+// The default command: `vkdemo [--mode M] [--model FILE] ...` renders the built-in scene or a
+// glTF model offscreen to an image.
 #pragma once
 #include "cli/session.h"
+#include "core/environment.h"
+#include "core/scene.h"
 #include "gpu/renderer.h"
 
 #include <CLI/CLI.hpp>
@@ -13,7 +16,12 @@ struct RenderOptions {
   std::string mode = "parallax";
   std::string output; // default: vkdemo-MODE.png in the current folder
   std::string size = "1280x720";
+  std::string model;       // glTF file; empty: the built-in scene
+  std::string heightFile;  // height image for the relief modes on a model
+  std::string environment; // equirectangular EXR/HDR; empty: the built-in sky
+  std::string debug = "none";
   RenderSettings settings;
+  bool heightScaleGiven = false;
   std::vector<float> light, camera, layers;
   int textureSize = 1024;
   bool noTessellation = false;
@@ -24,6 +32,14 @@ struct RenderOptions {
 void addRenderOptions(CLI::App& app, RenderOptions& options);
 // Checks and converts the textual options into settings; throws with a one-line message.
 void resolveRenderOptions(RenderOptions& options, uint32_t& width, uint32_t& height);
+
+// The scene the options ask for, with the camera aimed at it; prints what loading took.
+struct PreparedScene {
+  Scene scene;
+  EnvironmentImage environment;
+};
+PreparedScene prepareScene(RenderOptions& options);
+
 void runRender(RenderOptions options);
 
 } // namespace vkdemo

@@ -2,6 +2,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 namespace vkdemo {
@@ -16,9 +17,20 @@ glm::vec3 cameraPosition(const ViewSettings& view) {
 }
 
 glm::mat4 viewProjection(const ViewSettings& view, float aspect) {
-  glm::mat4 proj = glm::perspective(glm::radians(view.fovYDeg), aspect, 0.05f, 100.0f);
+  glm::mat4 proj = glm::perspective(glm::radians(view.fovYDeg), aspect, view.nearPlane, view.farPlane);
   proj[1][1] *= -1.0f; // GLM's clip space has y up; Vulkan's framebuffer has y down
   return proj * glm::lookAt(cameraPosition(view), view.target, glm::vec3(0, 1, 0));
+}
+
+void frameBounds(ViewSettings& view, const glm::vec3& center, float radius, float distance) {
+  const float r = radius > 0.0f ? radius : 1.0f;
+  // The sphere fits the vertical field of view with a 10% margin.
+  const float fit = r / std::sin(glm::radians(view.fovYDeg) * 0.5f) * 1.1f;
+  const float d = distance > 0.0f ? distance : fit;
+  view.target = center;
+  view.camera.z = d;
+  view.nearPlane = std::max(d - r * 1.5f, d * 1e-3f);
+  view.farPlane = d + r * 1.5f;
 }
 
 } // namespace vkdemo

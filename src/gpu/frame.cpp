@@ -1,15 +1,17 @@
 #include "gpu/frame.h"
 
+#include <cstring>
 #include <stdexcept>
 
 namespace vkdemo {
 
-void createFrameSetup(const Context& ctx, FrameSetup& s, const BuiltinScene& scene, float heightScale, uint32_t width,
-                      uint32_t height) {
-  createOffscreenTarget(ctx, s.target, width, height); // first: it validates the size
+void createFrameSetup(const Context& ctx, FrameSetup& s, const Scene& scene, const EnvironmentImage& environment,
+                      float heightScale, uint32_t width, uint32_t height, bool debug) {
+  const VkFormat colorFormat = debug ? kOffscreenDebugFormat : kOffscreenColorFormat;
+  createOffscreenTarget(ctx, s.target, width, height, colorFormat); // first: it validates the size
   createNormalMapPass(ctx, s.normalPass);
-  createSceneGpu(ctx, s.scene, scene, heightScale, s.normalPass);
-  createRenderer(ctx, s.renderer, s.scene, kOffscreenColorFormat, s.target.depth.format);
+  createSceneGpu(ctx, s.scene, scene, environment, heightScale, s.normalPass);
+  createRenderer(ctx, s.renderer, s.scene, colorFormat, s.target.depth.format);
   createGpuTimer(ctx, s.timer, 8);
 }
 
@@ -23,22 +25,25 @@ void destroyFrameSetup(const Context& ctx, FrameSetup& s) {
   destroyOffscreenTarget(ctx, s.target);
 }
 
-std::vector<View> viewsForMode(const std::string& mode, VkExtent2D extent) {
-  static const std::pair<const char*, RenderMode> modes[] = {
-      {"diffuse", RenderMode::Diffuse}, {"normal", RenderMode::Normal}, {"bump", RenderMode::Bump},
-      {"parallax", RenderMode::Parallax}, {"steep", RenderMode::Steep}, {"pom", RenderMode::Pom},
-      {"displacement", RenderMode::Displacement}};
-  for (auto& [name, m] : modes)
-    if (mode == name) return {View{m, {{0, 0}, extent}}};
+RenderMode parseRenderMode(const std::string& name) {
+  for (int m = 0; m < kRenderModeCount; ++m)
+    if (name == toString(RenderMode(m))) return RenderMode(m);
+  throw std::runtime_error("--mode " + name +
+                           ": unknown mode (diffuse, normal, bump, parallax, steep, pom, displacement, compare)");
+}
+
+std::vector<View> viewsForMode(const std::string& mode, VkExtent2D extent, bool withRelief) {
   if (mode == "compare") {
     // The right column and bottom row take any odd pixel, so the views cover the whole image.
     uint32_t w = extent.width / 2, h = extent.height / 2, w2 = extent.width - w, h2 = extent.height - h;
+    if (!withRelief)
+      return {View{RenderMode::Diffuse, {{0, 0}, {w, extent.height}}},
+              View{RenderMode::Normal, {{int32_t(w), 0}, {w2, extent.height}}}};
     return {View{RenderMode::Diffuse, {{0, 0}, {w, h}}}, View{RenderMode::Normal, {{int32_t(w), 0}, {w2, h}}},
             View{RenderMode::Pom, {{0, int32_t(h)}, {w, h2}}},
             View{RenderMode::Displacement, {{int32_t(w), int32_t(h)}, {w2, h2}}}};
   }
-  throw std::runtime_error("--mode " + mode +
-                           ": unknown mode (diffuse, normal, bump, parallax, steep, pom, displacement, compare)");
+  return {View{parseRenderMode(mode), {{0, 0}, extent}}};
 }
 
 std::vector<std::string> viewLabels(const std::vector<View>& views) {
@@ -56,7 +61,9 @@ std::vector<std::string> viewLabels(const std::vector<View>& views) {
 }
 
 Frame renderFrame(const Context& ctx, FrameSetup& s, const std::vector<View>& views, const RenderSettings& settings) {
-  for (const View& v : views) checkModeSupported(ctx, v.mode);
+  for (const View& v : views) checkModeSupported(ctx, s.scene, v.mode);
+  if ((settings.debug != DebugChannel::None) != (s.target.color.format == kOffscreenDebugFormat))
+    throw std::logic_error("renderFrame: debug channels need a debug target, colour needs a colour target");
   VkCommandBuffer cmd = beginOneShot(ctx);
   resetGpuTimer(cmd, s.timer);
   recordBeginOffscreen(cmd, s.target);
@@ -68,7 +75,13 @@ Frame renderFrame(const Context& ctx, FrameSetup& s, const std::vector<View>& vi
   submitAndWait(ctx, cmd);
   auto ms = readGpuTimes(ctx, s.timer);
   Frame frame;
-  frame.rgba = readPixels(ctx, s.target);
+  std::vector<uint8_t> bytes = readPixels(ctx, s.target);
+  if (s.target.color.format == kOffscreenDebugFormat) {
+    frame.values.resize(bytes.size() / sizeof(float));
+    std::memcpy(frame.values.data(), bytes.data(), bytes.size());
+  } else {
+    frame.rgba = std::move(bytes);
+  }
   for (size_t i = 0; i < views.size(); ++i) frame.passMs.push_back({toString(views[i].mode), ms[i]});
   frame.passMs.push_back({"readback", ms[views.size()]});
   return frame;

@@ -1,5 +1,5 @@
-// Everything needed to render the built-in scene offscreen, set up once and reused per frame:
-// the benchmark renders many frames, the command one, the tests many modes, with one setup.
+// Everything needed to render a scene offscreen, set up once and reused per frame: the
+// benchmark renders many frames, the command one, the tests many modes, with one setup.
 #pragma once
 #include "gpu/offscreen.h"
 #include "gpu/renderer.h"
@@ -18,18 +18,22 @@ struct FrameSetup {
   GpuTimer timer;
 };
 
-void createFrameSetup(const Context& ctx, FrameSetup& setup, const BuiltinScene& scene, float heightScale,
-                      uint32_t width, uint32_t height);
+// `debug`: the target holds 32-bit float measurements (--debug) instead of sRGB colour.
+void createFrameSetup(const Context& ctx, FrameSetup& setup, const Scene& scene, const EnvironmentImage& environment,
+                      float heightScale, uint32_t width, uint32_t height, bool debug = false);
 void destroyFrameSetup(const Context& ctx, FrameSetup& setup);
 
+// The modes, in one place: names as the command line spells them.
+RenderMode parseRenderMode(const std::string& name); // throws on an unknown name
 // The views of a mode: the whole target, or for `compare` the seed's figure in a 2×2 grid
-// (diffuse, normal, pom, displacement).
-std::vector<View> viewsForMode(const std::string& mode, VkExtent2D extent);
+// (diffuse, normal, pom, displacement); `compare` without heights shows diffuse and normal.
+std::vector<View> viewsForMode(const std::string& mode, VkExtent2D extent, bool withRelief = true);
 // Labels of the views of `compare`, in viewsForMode's order.
 std::vector<std::string> viewLabels(const std::vector<View>& views);
 
 struct Frame {
-  std::vector<uint8_t> rgba;                           // sRGB, row 0 at the top
+  std::vector<uint8_t> rgba;                           // sRGB, row 0 at the top (colour targets)
+  std::vector<float> values;                           // RGBA floats, row 0 at the top (debug targets)
   std::vector<std::pair<std::string, double>> passMs;  // GPU time per pass
 };
 

@@ -12,7 +12,11 @@ VkFormat chooseDepthFormat(const Context& ctx) {
              : VK_FORMAT_X8_D24_UNORM_PACK32;
 }
 
-void createOffscreenTarget(const Context& ctx, OffscreenTarget& t, uint32_t width, uint32_t height) {
+namespace {
+size_t bytesPerPixel(VkFormat format) { return format == kOffscreenDebugFormat ? 16 : 4; }
+} // namespace
+
+void createOffscreenTarget(const Context& ctx, OffscreenTarget& t, uint32_t width, uint32_t height, VkFormat colorFormat) {
   const auto& limits = ctx.properties.limits;
   if (width == 0 || height == 0) throw std::runtime_error("--size: width and height must be at least 1");
   uint32_t maxW = std::min(limits.maxFramebufferWidth, limits.maxImageDimension2D);
@@ -20,10 +24,10 @@ void createOffscreenTarget(const Context& ctx, OffscreenTarget& t, uint32_t widt
   if (width > maxW || height > maxH)
     throw std::runtime_error("--size " + std::to_string(width) + "x" + std::to_string(height) + ": beyond the device's limit of " +
                              std::to_string(maxW) + "x" + std::to_string(maxH));
-  createImage(ctx, t.color, width, height, kOffscreenColorFormat,
+  createImage(ctx, t.color, width, height, colorFormat,
               VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
   createImage(ctx, t.depth, width, height, chooseDepthFormat(ctx), VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT);
-  createBuffer(ctx, t.readback, size_t(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Readback);
+  createBuffer(ctx, t.readback, size_t(width) * height * bytesPerPixel(colorFormat), VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Readback);
   t.extent = {width, height};
 }
 
@@ -60,7 +64,7 @@ void recordReadback(VkCommandBuffer cmd, const OffscreenTarget& t) {
 
 std::vector<uint8_t> readPixels(const Context& ctx, const OffscreenTarget& t) {
   invalidateBuffer(ctx, t.readback);
-  std::vector<uint8_t> pixels(size_t(t.extent.width) * t.extent.height * 4);
+  std::vector<uint8_t> pixels(size_t(t.extent.width) * t.extent.height * bytesPerPixel(t.color.format));
   std::memcpy(pixels.data(), t.readback.mapped, pixels.size());
   return pixels;
 }

@@ -1,13 +1,15 @@
-// The scene on the GPU and the graphics pipelines of every mode (SPEC.md §5). The renderer
+// Any Scene on the GPU, and the graphics pipelines of every mode (SPEC.md §5). The renderer
 // records into colour/depth attachments it is given, so the same code draws into an offscreen
 // image (offscreen.h) or, later, a swapchain image.
 #pragma once
-#include "core/builtin_scene.h"
+#include "core/scene.h"
 #include "core/view.h"
+#include "gpu/environment.h"
 #include "gpu/normalmap_pass.h"
 #include "gpu/resources.h"
 
 #include <array>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -16,6 +18,13 @@ namespace vkdemo {
 enum class RenderMode { Diffuse, Normal, Bump, Parallax, Steep, Pom, Displacement };
 constexpr int kRenderModeCount = 7;
 const char* toString(RenderMode mode);
+// Modes that read heights (the others need only what glTF gives).
+bool needsHeights(RenderMode mode);
+
+// --debug channels, in the order of DEBUG_* in shared.h.
+enum class DebugChannel { None, Normal, GeometryNormal, Tangent, Bitangent, Uv, NormalTexture, Height, Handedness };
+constexpr int kDebugChannelCount = 9;
+const char* toString(DebugChannel channel);
 
 struct RenderSettings {
   // Relief depth D in world units, shared by every mode: a fifth of a cobble's width (0.125).
@@ -25,38 +34,69 @@ struct RenderSettings {
   float tessLevel = 0.0f;           // displacement: fixed level, 0 = adaptive
   float edgePx = 8.0f;              // displacement, adaptive: target edge length in pixels
   ViewSettings view;
+  DebugChannel debug = DebugChannel::None;
+  float lightIntensity = 2.5f;       // illuminance of the directional light (linear units)
+  float environmentIntensity = 1.0f; // scales the image-based light
+  // The seed's per-fragment frame (renormalised, re-orthogonalised) rather than the interpolated one.
+  bool seedFrame = true;
 };
 
 struct GpuMesh {
   Buffer vertices, indices;
   uint32_t indexCount = 0;
   glm::mat4 model{1.0f};
+  int material = 0;
+  float worldPerUv = 1.0f;    // in the normal texture's texture coordinates
+  glm::vec3 center{0.0f};     // world-space centre of its bounds: blended meshes are sorted by it
+};
+
+struct GpuMaterial {
+  VkDescriptorSet set = VK_NULL_HANDLE;
+  AlphaMode alphaMode = AlphaMode::Opaque;
+  bool doubleSided = false;
+  bool hasHeight = false;
 };
 
 struct SceneGpu {
   std::vector<GpuMesh> meshes;
-  Image albedo, height, normal;
-  VkSampler sampler = VK_NULL_HANDLE;
-  int textureSize = 0;
-  float tileWorldSize = 1.0f;
-  float normalStrength = 0.0f; // S the normal map was made with, from the relief depth
-  double normalMapMs = 0.0;    // GPU time of the compute pass that made the normal map
-  double uploadMs = 0.0;       // GPU time of texture uploads and mip generation
+  std::vector<Image> textures;      // the scene's textures and the 1×1 defaults
+  std::vector<VkSampler> samplers;  // [0]: glTF's default sampler, then the scene's
+  std::vector<GpuMaterial> materials;
+  Buffer materialUniforms;
+  VkDescriptorSetLayout materialLayout = VK_NULL_HANDLE;
+  VkDescriptorPool pool = VK_NULL_HANDLE;
+  EnvironmentGpu environment;
+  Bounds bounds;
+  bool hasRelief = false;       // every drawn material has heights
+  float normalStrength = 0.0f;  // S of normal maps made from heights (SPEC.md §1), 0 if none was made
+  double normalMapMs = 0.0;     // GPU time of the compute pass that made them
+  double uploadMs = 0.0;        // GPU time of texture uploads and mip generation
 };
 
-// Uploads meshes and textures; the normal map is computed from the height field by the compute
-// shader (strength from the relief depth), then copied into a mip-mapped texture.
-void createSceneGpu(const Context& ctx, SceneGpu& gpu, const BuiltinScene& scene, float heightScale,
-                    NormalMapPass& normalPass);
+// Uploads meshes, textures and the environment. Normal maps of materials with
+// `normalFromHeight` are computed from their heights by the compute shader, with the strength
+// that the relief depth `heightScale` implies (S = D · texels / worldPerUv).
+void createSceneGpu(const Context& ctx, SceneGpu& gpu, const Scene& scene, const EnvironmentImage& environment,
+                    float heightScale, NormalMapPass& normalPass);
 void destroySceneGpu(const Context& ctx, SceneGpu& gpu);
 
 struct Renderer {
-  VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
+  VkDescriptorSetLayout frameLayout = VK_NULL_HANDLE;
   VkPipelineLayout layout = VK_NULL_HANDLE;
   VkDescriptorPool pool = VK_NULL_HANDLE;
-  VkDescriptorSet set = VK_NULL_HANDLE;
+  VkDescriptorSet frameSet = VK_NULL_HANDLE;
   Buffer uniforms;
-  std::array<VkPipeline, kRenderModeCount> pipelines{}; // displacement stays null without tessellation
+  // Pipelines per mode × cull mode × front face × blending, for the combinations the scene
+  // uses. Static state rather than dynamic: lavapipe compiles a draw-time variant of a pipeline
+  // whose cull mode or front face is dynamic, 200-300 ms on the first draw of each.
+  struct PipelineKey {
+    RenderMode mode;
+    bool doubleSided; // cull none, else back faces
+    bool mirrored;    // clockwise front faces: a transform with negative determinant
+    bool blended;     // alpha blending, no depth writes (on targets that can blend)
+    auto operator<=>(const PipelineKey&) const = default;
+  };
+  std::map<PipelineKey, VkPipeline> pipelines;
   VkFormat colorFormat = VK_FORMAT_UNDEFINED, depthFormat = VK_FORMAT_UNDEFINED;
 };
 
@@ -70,8 +110,8 @@ struct View {
   VkRect2D rect;
 };
 
-// Throws with a clear message when a view asks for something the device lacks.
-void checkModeSupported(const Context& ctx, RenderMode mode);
+// Throws with a clear message when a view asks for something the device or the scene lacks.
+void checkModeSupported(const Context& ctx, const SceneGpu& scene, RenderMode mode);
 
 // Records the views into colour/depth (both already in attachment layouts), one timed pass each.
 void recordViews(VkCommandBuffer cmd, const Context& ctx, Renderer& renderer, const SceneGpu& scene,

@@ -2,6 +2,7 @@
 
 #include "gpu/embedded_shaders.h"
 
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -230,18 +231,90 @@ std::vector<double> readGpuTimes(const Context& ctx, const GpuTimer& timer) {
   return ms;
 }
 
-void createPipelineLayout(const Context& ctx, const VkDescriptorSetLayoutBinding* bindings, uint32_t bindingCount,
-                          VkPushConstantRange push, VkDescriptorSetLayout& setLayout, VkPipelineLayout& layout) {
+VkDescriptorSetLayout createSetLayout(const Context& ctx, const VkDescriptorSetLayoutBinding* bindings, uint32_t count) {
   VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-  setInfo.bindingCount = bindingCount;
+  setInfo.bindingCount = count;
   setInfo.pBindings = bindings;
+  VkDescriptorSetLayout setLayout;
   VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &setInfo, nullptr, &setLayout));
+  return setLayout;
+}
+
+VkPipelineLayout createPipelineLayout(const Context& ctx, const VkDescriptorSetLayout* sets, uint32_t setCount,
+                                      VkPushConstantRange push) {
   VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  layoutInfo.setLayoutCount = 1;
-  layoutInfo.pSetLayouts = &setLayout;
+  layoutInfo.setLayoutCount = setCount;
+  layoutInfo.pSetLayouts = sets;
   layoutInfo.pushConstantRangeCount = 1;
   layoutInfo.pPushConstantRanges = &push;
+  VkPipelineLayout layout;
   VK_CHECK(vkCreatePipelineLayout(ctx.device, &layoutInfo, nullptr, &layout));
+  return layout;
+}
+
+void createPipelineLayout(const Context& ctx, const VkDescriptorSetLayoutBinding* bindings, uint32_t bindingCount,
+                          VkPushConstantRange push, VkDescriptorSetLayout& setLayout, VkPipelineLayout& layout) {
+  setLayout = createSetLayout(ctx, bindings, bindingCount);
+  layout = createPipelineLayout(ctx, &setLayout, 1, push);
+}
+
+VkPipeline createComputePipeline(const Context& ctx, VkShaderModule module, VkPipelineLayout layout,
+                                 const VkSpecializationInfo* spec) {
+  VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+  info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+  info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+  info.stage.module = module;
+  info.stage.pName = "main";
+  info.stage.pSpecializationInfo = spec;
+  info.layout = layout;
+  VkPipeline pipeline;
+  VK_CHECK(vkCreateComputePipelines(ctx.device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline));
+  return pipeline;
+}
+
+VkImageView createImageView(const Context& ctx, const Image& image, uint32_t baseMip, uint32_t count) {
+  VkImageViewCreateInfo view{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+  view.image = image.image;
+  view.viewType = VK_IMAGE_VIEW_TYPE_2D;
+  view.format = image.format;
+  view.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, baseMip, count, 0, 1};
+  VkImageView result;
+  VK_CHECK(vkCreateImageView(ctx.device, &view, nullptr, &result));
+  return result;
+}
+
+void copyBufferToLevel0(VkCommandBuffer cmd, const Buffer& src, const Image& dst) {
+  imageBarrier(cmd, dst.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+               VK_PIPELINE_STAGE_2_NONE, VK_ACCESS_2_NONE, VK_PIPELINE_STAGE_2_TRANSFER_BIT,
+               VK_ACCESS_2_TRANSFER_WRITE_BIT);
+  VkBufferImageCopy region{};
+  region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+  region.imageExtent = {dst.width, dst.height, 1};
+  vkCmdCopyBufferToImage(cmd, src.buffer, dst.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+}
+
+void generateMips(VkCommandBuffer cmd, const Image& image, VkPipelineStageFlags2 readers) {
+  int32_t w = int32_t(image.width), h = int32_t(image.height);
+  for (uint32_t level = 1; level < image.mipLevels; ++level) {
+    imageBarrier(cmd, image.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                 VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                 VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_READ_BIT, level - 1, 1);
+    VkImageBlit blit{};
+    blit.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, level - 1, 0, 1};
+    blit.srcOffsets[1] = {w, h, 1};
+    w = std::max(1, w / 2);
+    h = std::max(1, h / 2);
+    blit.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, level, 0, 1};
+    blit.dstOffsets[1] = {w, h, 1};
+    vkCmdBlitImage(cmd, image.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, image.image,
+                   VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, VK_FILTER_LINEAR);
+    imageBarrier(cmd, image.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                 VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_READ_BIT,
+                 readers, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, level - 1, 1);
+  }
+  imageBarrier(cmd, image.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+               VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+               readers, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, image.mipLevels - 1, 1);
 }
 
 VkShaderModule loadShader(const Context& ctx, const char* name) {

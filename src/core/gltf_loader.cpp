@@ -1,0 +1,566 @@
+#include "core/gltf_loader.h"
+
+#include "core/image_io.h"
+#include "core/tangents.h"
+
+// tinygltf (Debian's shared library) parses; images are decoded by OpenImageIO through the
+// loader callback below, never by tinygltf's stb_image.
+#include <tiny_gltf.h>
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <set>
+
+namespace vkdemo {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+// Extensions whose meaning vkdemo implements; any other in extensionsRequired is refused.
+const std::set<std::string> kSupportedExtensions = {"KHR_materials_emissive_strength", "KHR_mesh_quantization"};
+
+struct Loader {
+  const std::string& file;
+  const tinygltf::Model& model;
+  GltfLoadReport& report;
+
+  [[noreturn]] void fail(const std::string& what) const { throw InputError(file + ": " + what); }
+  void warn(const std::string& what) const { report.warnings.push_back(file + ": " + what); }
+
+  // ---- accessors ------------------------------------------------------------------
+  static int componentSize(int type) {
+    switch (type) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
+    default: return 0;
+    }
+  }
+
+  // One component as a float: normalized integers map to [0, 1] or [−1, 1] (glTF §3.11).
+  static double component(const uint8_t* p, int type, bool normalized) {
+    switch (type) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE: {
+      int8_t v;
+      std::memcpy(&v, p, 1);
+      return normalized ? std::max(v / 127.0, -1.0) : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? p[0] / 255.0 : p[0];
+    case TINYGLTF_COMPONENT_TYPE_SHORT: {
+      int16_t v;
+      std::memcpy(&v, p, 2);
+      return normalized ? std::max(v / 32767.0, -1.0) : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+      uint16_t v;
+      std::memcpy(&v, p, 2);
+      return normalized ? v / 65535.0 : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+      uint32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    default: {
+      float v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    }
+  }
+
+  // The bytes of `count` elements of `elemSize` bytes with `stride`, starting `offset` into
+  // buffer view `viewIndex`, all checked against the view and its buffer.
+  const uint8_t* viewData(int viewIndex, size_t offset, size_t count, size_t elemSize, size_t& stride,
+                          const std::string& what) const {
+    if (viewIndex < 0 || size_t(viewIndex) >= model.bufferViews.size())
+      fail(what + ": buffer view " + std::to_string(viewIndex) + " does not exist");
+    const tinygltf::BufferView& view = model.bufferViews[size_t(viewIndex)];
+    if (view.buffer < 0 || size_t(view.buffer) >= model.buffers.size())
+      fail(what + ": buffer " + std::to_string(view.buffer) + " does not exist");
+    const auto& data = model.buffers[size_t(view.buffer)].data;
+    const uint64_t viewEnd = uint64_t(view.byteOffset) + uint64_t(view.byteLength);
+    if (viewEnd > data.size())
+      fail(what + ": buffer view " + std::to_string(viewIndex) + " (bytes " + std::to_string(view.byteOffset) + " to " +
+           std::to_string(viewEnd) + ") runs past the end of buffer " + std::to_string(view.buffer) + " (" +
+           std::to_string(data.size()) + " bytes)");
+    stride = view.byteStride ? size_t(view.byteStride) : elemSize;
+    if (stride < elemSize) fail(what + ": byteStride " + std::to_string(stride) + " is smaller than an element");
+    const uint64_t need = uint64_t(offset) + (count ? uint64_t(stride) * (count - 1) + elemSize : 0);
+    if (need > view.byteLength)
+      fail(what + ": needs " + std::to_string(need) + " bytes of buffer view " + std::to_string(viewIndex) +
+           ", which has " + std::to_string(view.byteLength));
+    return data.data() + view.byteOffset + offset;
+  }
+
+  // Accessor `index` as `components` doubles per element (sparse substitution applied).
+  // Any component type is accepted and converted: the core spec's normalized texcoords and
+  // KHR_mesh_quantization's integer attributes alike.
+  std::vector<double> read(int index, int components, const std::string& what) const {
+    if (index < 0 || size_t(index) >= model.accessors.size())
+      fail(what + ": accessor " + std::to_string(index) + " does not exist");
+    const tinygltf::Accessor& a = model.accessors[size_t(index)];
+    const std::string name = what + " (accessor " + std::to_string(index) + ")";
+    const int n = tinygltf::GetNumComponentsInType(uint32_t(a.type));
+    if (n != components)
+      fail(name + ": has " + std::to_string(n) + " components per element, expected " + std::to_string(components));
+    const int csize = componentSize(a.componentType);
+    if (csize == 0) fail(name + ": unknown component type " + std::to_string(a.componentType));
+    if (uint64_t(a.count) > (uint64_t(1) << 28)) fail(name + ": count " + std::to_string(a.count) + " is out of range");
+    const size_t count = size_t(a.count), elemSize = size_t(csize) * size_t(n);
+    std::vector<double> out(count * size_t(n), 0.0);
+    if (a.bufferView >= 0) {
+      size_t stride = 0;
+      const uint8_t* base = viewData(a.bufferView, a.byteOffset, count, elemSize, stride, name);
+      for (size_t i = 0; i < count; ++i)
+        for (int c = 0; c < n; ++c) out[i * size_t(n) + size_t(c)] = component(base + i * stride + size_t(c * csize), a.componentType, a.normalized);
+    }
+    if (a.sparse.isSparse) {
+      const auto& sp = a.sparse;
+      if (sp.count <= 0 || size_t(sp.count) > a.count) fail(name + ": sparse count " + std::to_string(sp.count) + " is out of range");
+      const int isize = componentSize(sp.indices.componentType);
+      if (isize == 0 || sp.indices.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT)
+        fail(name + ": sparse indices have an invalid component type");
+      size_t istride = 0, vstride = 0;
+      const uint8_t* idx = viewData(sp.indices.bufferView, size_t(sp.indices.byteOffset), size_t(sp.count), size_t(isize), istride,
+                                    name + " sparse indices");
+      const uint8_t* val = viewData(sp.values.bufferView, size_t(sp.values.byteOffset), size_t(sp.count), elemSize, vstride,
+                                    name + " sparse values");
+      for (size_t i = 0; i < size_t(sp.count); ++i) {
+        const double target = component(idx + i * size_t(isize), sp.indices.componentType, false);
+        if (target >= double(count)) fail(name + ": sparse index " + std::to_string(size_t(target)) + " is past its count");
+        for (int c = 0; c < n; ++c)
+          out[size_t(target) * size_t(n) + size_t(c)] = component(val + i * elemSize + size_t(c * csize), a.componentType, a.normalized);
+      }
+    }
+    for (size_t i = 0; i < out.size(); ++i)
+      if (!std::isfinite(out[i]))
+        fail(name + ": element " + std::to_string(i / size_t(n)) + " is not a finite number");
+    return out;
+  }
+
+  std::vector<uint32_t> readIndices(int index, const std::string& what) const {
+    const tinygltf::Accessor& a = model.accessors.at(size_t(index)); // range checked by read()
+    std::vector<double> v = read(index, 1, what);
+    if (a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+        a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+      fail(what + ": indices must be unsigned 8, 16 or 32-bit integers");
+    return std::vector<uint32_t>(v.begin(), v.end());
+  }
+
+  // ---- meshes -------------------------------------------------------------------------
+  // Triangle list from a primitive's (or the implicit 0..n−1) index stream, strips and fans converted.
+  static std::vector<uint32_t> triangleList(const std::vector<uint32_t>& in, int mode) {
+    std::vector<uint32_t> out;
+    if (mode == TINYGLTF_MODE_TRIANGLES) {
+      out.assign(in.begin(), in.begin() + std::ptrdiff_t(in.size() / 3 * 3));
+    } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+      for (size_t i = 0; i + 2 < in.size(); ++i) {
+        // Every other triangle of a strip has its first two corners swapped to keep the winding.
+        if (i % 2 == 0) out.insert(out.end(), {in[i], in[i + 1], in[i + 2]});
+        else out.insert(out.end(), {in[i + 1], in[i], in[i + 2]});
+      }
+    } else if (mode == TINYGLTF_MODE_TRIANGLE_FAN) {
+      for (size_t i = 1; i + 1 < in.size(); ++i) out.insert(out.end(), {in[i], in[i + 1], in[0]});
+    }
+    return out;
+  }
+
+  // One glTF primitive as a Mesh; false when it has no triangles to draw (points, lines).
+  bool primitive(const tinygltf::Primitive& p, const std::string& what, Mesh& mesh, int normalTexCoord) {
+    auto pos = p.attributes.find("POSITION");
+    if (pos == p.attributes.end()) fail(what + ": has no POSITION");
+    std::vector<double> positions = read(pos->second, 3, what + " POSITION");
+    const size_t n = positions.size() / 3;
+    std::vector<uint32_t> indices;
+    if (p.indices >= 0) indices = readIndices(p.indices, what + " indices");
+    else {
+      indices.resize(n);
+      for (size_t i = 0; i < n; ++i) indices[i] = uint32_t(i);
+    }
+    for (size_t i = 0; i < indices.size(); ++i)
+      if (indices[i] >= n)
+        fail(what + ": index " + std::to_string(indices[i]) + " (at " + std::to_string(i) + ") is beyond the " +
+             std::to_string(n) + " vertices");
+    mesh.indices = triangleList(indices, p.mode);
+    if (mesh.indices.empty()) return false;
+
+    mesh.vertices.resize(n);
+    for (size_t i = 0; i < n; ++i) mesh.vertices[i].position = glm::vec3(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]);
+    auto attribute = [&](const char* name, int components, auto&& store) {
+      auto it = p.attributes.find(name);
+      if (it == p.attributes.end()) return false;
+      std::vector<double> v = read(it->second, components, what + " " + name);
+      if (v.size() != n * size_t(components))
+        fail(what + ": " + name + " has " + std::to_string(v.size() / size_t(components)) + " elements, POSITION has " +
+             std::to_string(n));
+      for (size_t i = 0; i < n; ++i) store(mesh.vertices[i], &v[i * size_t(components)]);
+      return true;
+    };
+    const bool hasNormals = attribute("NORMAL", 3, [](Vertex& v, const double* d) { v.normal = glm::vec3(d[0], d[1], d[2]); });
+    attribute("TEXCOORD_0", 2, [](Vertex& v, const double* d) { v.uv = glm::vec2(d[0], d[1]); });
+    attribute("TEXCOORD_1", 2, [](Vertex& v, const double* d) { v.uv1 = glm::vec2(d[0], d[1]); });
+    bool hasTangents = attribute("TANGENT", 4, [](Vertex& v, const double* d) {
+      v.tangent = glm::vec4(d[0], d[1], d[2], d[3] < 0.0 ? -1.0 : 1.0);
+    });
+
+    if (!hasNormals) {
+      // Flat normals (glTF: "client implementations MUST calculate flat normals"): one vertex per corner.
+      Mesh flat;
+      flat.vertices.reserve(mesh.indices.size());
+      for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+        Vertex c[3] = {mesh.vertices[mesh.indices[t]], mesh.vertices[mesh.indices[t + 1]], mesh.vertices[mesh.indices[t + 2]]};
+        glm::vec3 fn = glm::cross(c[1].position - c[0].position, c[2].position - c[0].position);
+        float len = glm::length(fn);
+        fn = len > 0.0f ? fn / len : glm::vec3(0.0f, 0.0f, 1.0f);
+        for (Vertex& v : c) {
+          v.normal = fn;
+          flat.indices.push_back(uint32_t(flat.vertices.size()));
+          flat.vertices.push_back(v);
+        }
+      }
+      mesh = std::move(flat);
+      hasTangents = false; // the file's tangents belonged to the shared vertices
+      ++report.primitivesFlatNormals;
+    }
+    for (Vertex& v : mesh.vertices) {
+      float len = glm::length(v.normal);
+      v.normal = len > 0.0f ? v.normal / len : glm::vec3(0.0f);
+    }
+    if (hasTangents) {
+      ++report.primitivesWithTangents;
+    } else {
+      auto t0 = Clock::now();
+      // Tangents follow the normal texture's texture coordinates.
+      if (normalTexCoord == 1)
+        for (Vertex& v : mesh.vertices) std::swap(v.uv, v.uv1);
+      computeTangents(mesh);
+      if (normalTexCoord == 1)
+        for (Vertex& v : mesh.vertices) std::swap(v.uv, v.uv1);
+      report.tangentsMs += msSince(t0);
+      ++report.primitivesTangentsComputed;
+    }
+    return true;
+  }
+
+  // ---- materials --------------------------------------------------------------------
+  TextureRef texture(int index, int texCoord, const std::string& what) const {
+    TextureRef ref;
+    if (index < 0) return ref;
+    if (size_t(index) >= model.textures.size()) fail(what + ": texture " + std::to_string(index) + " does not exist");
+    const tinygltf::Texture& t = model.textures[size_t(index)];
+    if (t.source < 0) {
+      warn(what + ": texture " + std::to_string(index) + " has no image vkdemo can read (ignored)");
+      return ref;
+    }
+    if (size_t(t.source) >= model.images.size()) fail(what + ": image " + std::to_string(t.source) + " does not exist");
+    if (t.sampler >= 0 && size_t(t.sampler) >= model.samplers.size())
+      fail(what + ": sampler " + std::to_string(t.sampler) + " does not exist");
+    ref.image = t.source;
+    ref.sampler = t.sampler;
+    ref.texCoord = texCoord;
+    if (texCoord < 0 || texCoord > 1) {
+      warn(what + ": TEXCOORD_" + std::to_string(texCoord) + " is not supported (only 0 and 1); using TEXCOORD_0");
+      ref.texCoord = 0;
+    }
+    return ref;
+  }
+
+  SceneMaterial material(const tinygltf::Material& m, size_t index) const {
+    const std::string what = "material " + std::to_string(index) + (m.name.empty() ? "" : " '" + m.name + "'");
+    SceneMaterial out;
+    out.name = m.name;
+    const auto& pbr = m.pbrMetallicRoughness;
+    if (pbr.baseColorFactor.size() == 4)
+      out.baseColorFactor = glm::vec4(pbr.baseColorFactor[0], pbr.baseColorFactor[1], pbr.baseColorFactor[2], pbr.baseColorFactor[3]);
+    out.baseColor = texture(pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord, what + " baseColorTexture");
+    out.metallicFactor = float(pbr.metallicFactor);
+    out.roughnessFactor = float(pbr.roughnessFactor);
+    out.metallicRoughness =
+        texture(pbr.metallicRoughnessTexture.index, pbr.metallicRoughnessTexture.texCoord, what + " metallicRoughnessTexture");
+    out.normal = texture(m.normalTexture.index, m.normalTexture.texCoord, what + " normalTexture");
+    out.normalScale = float(m.normalTexture.scale);
+    out.occlusion = texture(m.occlusionTexture.index, m.occlusionTexture.texCoord, what + " occlusionTexture");
+    out.occlusionStrength = float(m.occlusionTexture.strength);
+    if (m.emissiveFactor.size() == 3) out.emissiveFactor = glm::vec3(m.emissiveFactor[0], m.emissiveFactor[1], m.emissiveFactor[2]);
+    out.emissive = texture(m.emissiveTexture.index, m.emissiveTexture.texCoord, what + " emissiveTexture");
+    if (auto it = m.extensions.find("KHR_materials_emissive_strength"); it != m.extensions.end()) {
+      const auto& s = it->second.Get("emissiveStrength");
+      if (s.IsNumber()) out.emissiveFactor *= float(s.GetNumberAsDouble());
+    }
+    if (m.alphaMode == "MASK") out.alphaMode = AlphaMode::Mask;
+    else if (m.alphaMode == "BLEND") out.alphaMode = AlphaMode::Blend;
+    else if (!m.alphaMode.empty() && m.alphaMode != "OPAQUE") fail(what + ": unknown alphaMode '" + m.alphaMode + "'");
+    out.alphaCutoff = float(m.alphaCutoff);
+    out.doubleSided = m.doubleSided;
+    for (float f : {out.metallicFactor, out.roughnessFactor, out.normalScale, out.occlusionStrength, out.alphaCutoff})
+      if (!std::isfinite(f)) fail(what + ": a factor is not a finite number");
+    return out;
+  }
+
+  static SceneSampler sampler(const tinygltf::Sampler& s) {
+    SceneSampler out;
+    auto wrap = [](int w) {
+      return w == TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE     ? Wrap3D::ClampToEdge
+             : w == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT ? Wrap3D::MirroredRepeat
+                                                          : Wrap3D::Repeat;
+    };
+    out.wrapS = wrap(s.wrapS);
+    out.wrapT = wrap(s.wrapT);
+    out.mag = s.magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST ? TexFilter::Nearest : TexFilter::Linear;
+    switch (s.minFilter) {
+    case TINYGLTF_TEXTURE_FILTER_NEAREST: out.min = TexFilter::Nearest; out.useMipmaps = false; break;
+    case TINYGLTF_TEXTURE_FILTER_LINEAR: out.min = TexFilter::Linear; out.useMipmaps = false; break;
+    case TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_NEAREST: out.min = TexFilter::Nearest; out.mipmap = TexFilter::Nearest; break;
+    case TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_NEAREST: out.min = TexFilter::Linear; out.mipmap = TexFilter::Nearest; break;
+    case TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_LINEAR: out.min = TexFilter::Nearest; out.mipmap = TexFilter::Linear; break;
+    default: break; // LINEAR_MIPMAP_LINEAR or unspecified: trilinear
+    }
+    return out;
+  }
+
+  // ---- nodes ----------------------------------------------------------------------------
+  glm::mat4 localMatrix(const tinygltf::Node& n, int index) const {
+    if (n.matrix.size() == 16) {
+      glm::dmat4 m;
+      std::memcpy(glm::value_ptr(m), n.matrix.data(), sizeof(double) * 16); // column-major, as GLM
+      return glm::mat4(m);
+    }
+    if (!n.matrix.empty()) fail("node " + std::to_string(index) + ": matrix must have 16 numbers");
+    glm::dmat4 m(1.0);
+    if (n.translation.size() == 3) m = glm::translate(m, glm::dvec3(n.translation[0], n.translation[1], n.translation[2]));
+    if (n.rotation.size() == 4) m *= glm::mat4_cast(glm::dquat(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]));
+    if (n.scale.size() == 3) m = glm::scale(m, glm::dvec3(n.scale[0], n.scale[1], n.scale[2]));
+    return glm::mat4(m);
+  }
+};
+
+// Decodes an image tinygltf found (embedded, data URI or external file) with OpenImageIO into
+// the SceneImage at the same index. Sizes are checked from the header, before decoding.
+struct ImageSink {
+  std::vector<SceneImage> images;
+  double decodeMs = 0;
+};
+
+std::string sniffExtension(const unsigned char* bytes, int size) {
+  if (size >= 8 && std::memcmp(bytes, "\x89PNG\r\n\x1a\n", 8) == 0) return "png";
+  if (size >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF) return "jpg";
+  if (size >= 12 && std::memcmp(bytes, "RIFF", 4) == 0 && std::memcmp(bytes + 8, "WEBP", 4) == 0) return "webp";
+  return "";
+}
+
+bool decodeImage(tinygltf::Image* image, const int index, std::string* err, std::string*, int, int, const unsigned char* bytes,
+                 int size, void* user) {
+  auto& sink = *static_cast<ImageSink*>(user);
+  const std::string what = "image " + std::to_string(index) + (image->uri.empty() || image->uri.rfind("data:", 0) == 0 ? "" : " (" + image->uri + ")");
+  auto failWith = [&](const std::string& m) {
+    *err = what + ": " + m;
+    return false;
+  };
+  const std::string ext = sniffExtension(bytes, size);
+  if (ext.empty()) return failWith("not a PNG, JPEG or WebP image");
+  OIIO::Filesystem::IOMemReader reader(bytes, size_t(size));
+  auto in = OIIO::ImageInput::open("memory." + ext, nullptr, &reader);
+  if (!in) return failWith("cannot decode (" + OIIO::geterror() + ")");
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) return failWith("has zero size");
+  if (spec.width > kMaxTextureSide || spec.height > kMaxTextureSide ||
+      int64_t(spec.width) * spec.height > kMaxTextureTexels)
+    return failWith(std::to_string(spec.width) + "x" + std::to_string(spec.height) + " is larger than vkdemo's texture limit (" +
+                    std::to_string(kMaxTextureSide) + " a side, " + std::to_string(kMaxTextureTexels) + " texels)");
+  const int nc = spec.nchannels;
+  const bool deep = spec.format.size() > 1;
+  std::vector<uint16_t> pixels(size_t(spec.width) * size_t(spec.height) * size_t(nc));
+  if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::UINT16, pixels.data()))
+    return failWith("cannot decode (" + in->geterror() + ")");
+  SceneImage& out = sink.images.at(size_t(index));
+  out.name = what;
+  out.width = spec.width;
+  out.height = spec.height;
+  out.bits = deep ? 16 : 8;
+  out.rgba.resize(size_t(spec.width) * size_t(spec.height) * 4);
+  const int shift = deep ? 0 : 8;
+  for (size_t i = 0, n = size_t(spec.width) * size_t(spec.height); i < n; ++i) {
+    const uint16_t* s = &pixels[i * size_t(nc)];
+    uint16_t r = s[0], g = nc >= 3 ? s[1] : s[0], b = nc >= 3 ? s[2] : s[0];
+    uint16_t a = nc == 2 ? s[1] : nc >= 4 ? s[3] : 65535;
+    uint16_t* d = &out.rgba[4 * i];
+    // OIIO widens 8-bit values v to v·257; the top byte is v again.
+    d[0] = uint16_t(r >> shift);
+    d[1] = uint16_t(g >> shift);
+    d[2] = uint16_t(b >> shift);
+    d[3] = uint16_t(a >> shift);
+  }
+  // tinygltf wants some image description back; the pixels live in the sink.
+  image->width = spec.width;
+  image->height = spec.height;
+  image->component = 4;
+  return true;
+}
+
+Scene build(const std::string& file, const tinygltf::Model& model, ImageSink& sink, GltfLoadReport& report) {
+  Loader L{file, model, report};
+  for (const std::string& ext : model.extensionsRequired)
+    if (!kSupportedExtensions.count(ext)) L.fail("requires the extension " + ext + ", which vkdemo does not implement");
+  for (const std::string& ext : model.extensionsUsed)
+    if (!kSupportedExtensions.count(ext)) L.warn("uses the extension " + ext + ", which vkdemo ignores");
+
+  Scene scene;
+  scene.images = std::move(sink.images);
+  for (const auto& s : model.samplers) scene.samplers.push_back(Loader::sampler(s));
+  for (size_t i = 0; i < model.materials.size(); ++i) scene.materials.push_back(L.material(model.materials[i], i));
+  const int defaultMaterial = int(scene.materials.size());
+  scene.materials.push_back(SceneMaterial{}); // glTF's default material, for primitives without one
+  scene.materials.back().name = "default";
+  for (size_t i = 0; i < scene.images.size(); ++i)
+    if (scene.images[i].rgba.empty()) {
+      // Only an error if a material uses it.
+      for (const SceneMaterial& m : scene.materials)
+        for (const TextureRef* t : {&m.baseColor, &m.metallicRoughness, &m.normal, &m.occlusion, &m.emissive})
+          if (t->image == int(i))
+            L.fail("image " + std::to_string(i) + (model.images[i].uri.empty() ? "" : " (" + model.images[i].uri + ")") +
+                   " could not be read");
+    }
+
+  // Roots: the default scene, else scene 0, else every node that is nobody's child.
+  std::vector<int> roots;
+  if (!model.scenes.empty()) {
+    int s = model.defaultScene >= 0 ? model.defaultScene : 0;
+    if (size_t(s) >= model.scenes.size()) L.fail("default scene " + std::to_string(s) + " does not exist");
+    roots = model.scenes[size_t(s)].nodes;
+  } else {
+    std::vector<bool> child(model.nodes.size(), false);
+    for (const auto& n : model.nodes)
+      for (int c : n.children)
+        if (c >= 0 && size_t(c) < child.size()) child[size_t(c)] = true;
+    for (size_t i = 0; i < model.nodes.size(); ++i)
+      if (!child[i]) roots.push_back(int(i));
+  }
+
+  bool skippedNonTriangles = false, ignoredSkins = false;
+  std::vector<int> visiting(model.nodes.size(), 0);
+  auto t0 = Clock::now();
+  std::function<void(int, const glm::mat4&, int)> visit = [&](int index, const glm::mat4& parent, int depth) {
+    if (index < 0 || size_t(index) >= model.nodes.size()) L.fail("node " + std::to_string(index) + " does not exist");
+    if (visiting[size_t(index)] || depth > 256) L.fail("node " + std::to_string(index) + " is its own ancestor (a cycle)");
+    visiting[size_t(index)] = 1;
+    const tinygltf::Node& node = model.nodes[size_t(index)];
+    const glm::mat4 world = parent * L.localMatrix(node, index);
+    if (node.skin >= 0) ignoredSkins = true;
+    if (node.mesh >= 0) {
+      if (size_t(node.mesh) >= model.meshes.size()) L.fail("node " + std::to_string(index) + ": mesh " + std::to_string(node.mesh) + " does not exist");
+      const tinygltf::Mesh& mesh = model.meshes[size_t(node.mesh)];
+      for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+        const tinygltf::Primitive& prim = mesh.primitives[p];
+        const std::string what = "mesh " + std::to_string(node.mesh) + (mesh.name.empty() ? "" : " '" + mesh.name + "'") +
+                                 " primitive " + std::to_string(p);
+        if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+            prim.mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+          skippedNonTriangles = true;
+          continue;
+        }
+        if (prim.material >= int(model.materials.size())) L.fail(what + ": material " + std::to_string(prim.material) + " does not exist");
+        const int material = prim.material >= 0 ? prim.material : defaultMaterial;
+        SceneObject object;
+        object.name = what;
+        object.model = world;
+        object.material = material;
+        if (!L.primitive(prim, what, object.mesh, scene.materials[size_t(material)].normal.texCoord)) continue;
+        report.triangles += object.mesh.indices.size() / 3;
+        scene.objects.push_back(std::move(object));
+      }
+    }
+    for (int c : node.children) visit(c, world, depth + 1);
+    visiting[size_t(index)] = 0;
+  };
+  for (int r : roots) visit(r, glm::mat4(1.0f), 0);
+  report.meshesMs = msSince(t0) - report.tangentsMs;
+  if (skippedNonTriangles) L.warn("points and lines are not drawn (only triangles)");
+  if (ignoredSkins) L.warn("skins are ignored: meshes are drawn in their bind pose");
+  if (scene.objects.empty()) L.fail("has no triangles to draw");
+  for (const SceneObject& o : scene.objects)
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r)
+        if (!std::isfinite(o.model[c][r])) L.fail(o.name + ": its node transform is not finite");
+  return scene;
+}
+
+Scene loadWith(const std::string& name, GltfLoadReport* reportOut,
+               const std::function<bool(tinygltf::TinyGLTF&, tinygltf::Model&, std::string&, std::string&)>& parse) {
+  GltfLoadReport local;
+  GltfLoadReport& report = reportOut ? *reportOut : local;
+  tinygltf::TinyGLTF gltf;
+  ImageSink sink;
+  // Images are decoded into the sink by index, grown on demand.
+  gltf.SetImageLoader(
+      [](tinygltf::Image* image, const int index, std::string* err, std::string* warn, int w, int h,
+         const unsigned char* bytes, int size, void* user) {
+        auto* s = static_cast<ImageSink*>(user);
+        if (index < 0) return false;
+        if (s->images.size() <= size_t(index)) s->images.resize(size_t(index) + 1);
+        auto t = Clock::now();
+        bool ok = decodeImage(image, index, err, warn, w, h, bytes, size, user);
+        s->decodeMs += msSince(t);
+        return ok;
+      },
+      &sink);
+  tinygltf::Model model;
+  std::string err, warn;
+  auto t0 = Clock::now();
+  bool ok = parse(gltf, model, err, warn);
+  if (!ok) {
+    // tinygltf's messages can span lines; the first line says what is wrong.
+    std::string first = err.empty() ? std::string("not a glTF 2.0 file") : err.substr(0, err.find('\n'));
+    while (!first.empty() && (first.back() == ' ' || first.back() == '\r')) first.pop_back();
+    throw InputError(name + ": " + first);
+  }
+  sink.images.resize(model.images.size());
+  report.imagesMs = sink.decodeMs;
+  report.parseMs = msSince(t0) - sink.decodeMs;
+  Scene scene = build(name, model, sink, report);
+  return scene;
+}
+
+bool isGlb(const std::vector<uint8_t>& bytes) { return bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0; }
+
+} // namespace
+
+Scene loadGltf(const std::string& path, GltfLoadReport* report) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(path + ": no such file");
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": not a regular file");
+  std::ifstream f(path, std::ios::binary);
+  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  if (!f.good() && !f.eof()) throw InputError(path + ": cannot be read");
+  std::string base = std::filesystem::path(path).parent_path().string();
+  return loadGltfFromMemory(bytes, path, base.empty() ? "." : base, report);
+}
+
+Scene loadGltfFromMemory(const std::vector<uint8_t>& bytes, const std::string& name, const std::string& baseDir,
+                         GltfLoadReport* report) {
+  if (bytes.empty()) throw InputError(name + ": is empty");
+  const bool glb = isGlb(bytes);
+  if (!glb && bytes[0] != '{' && bytes[0] != ' ' && bytes[0] != '\n' && bytes[0] != '\r' && bytes[0] != '\t' && bytes[0] != 0xEF)
+    throw InputError(name + ": not a glTF file (neither JSON nor the binary .glb format)");
+  return loadWith(name, report, [&](tinygltf::TinyGLTF& g, tinygltf::Model& m, std::string& err, std::string& warn) {
+    if (glb) return g.LoadBinaryFromMemory(&m, &err, &warn, bytes.data(), unsigned(bytes.size()), baseDir);
+    return g.LoadASCIIFromString(&m, &err, &warn, reinterpret_cast<const char*>(bytes.data()), unsigned(bytes.size()), baseDir);
+  });
+}
+
+} // namespace vkdemo

@@ -1,0 +1,35 @@
+// glTF 2.0 (.gltf with external or data-URI buffers and images, .glb) into a Scene, with
+// tinygltf for the parsing and OpenImageIO for the images. Every problem with the file is an
+// InputError "FILE: what is wrong"; nothing is trusted before it is checked (accessor ranges,
+// indices, finite positions, image sizes).
+#pragma once
+#include "core/scene.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace vkdemo {
+
+struct GltfLoadReport {
+  std::vector<std::string> warnings; // one line each, already naming what they are about
+  size_t triangles = 0;
+  size_t primitivesWithTangents = 0;    // TANGENT taken from the file
+  size_t primitivesTangentsComputed = 0; // no TANGENT: computed (SPEC.md §4)
+  size_t primitivesFlatNormals = 0;      // no NORMAL: flat normals
+  double parseMs = 0, imagesMs = 0, meshesMs = 0, tangentsMs = 0;
+};
+
+// Largest image a model may bring, in texels (side and total): checked before decoding.
+constexpr int kMaxTextureSide = 16384;
+constexpr int64_t kMaxTextureTexels = int64_t(8192) * 8192;
+
+Scene loadGltf(const std::string& path, GltfLoadReport* report = nullptr);
+
+// The same from bytes in memory (the fuzz target); `name` is used in messages and to tell
+// .glb from .gltf when the bytes do not start with the binary magic. External files are
+// resolved relative to `baseDir` (empty: none can be found).
+Scene loadGltfFromMemory(const std::vector<uint8_t>& bytes, const std::string& name, const std::string& baseDir,
+                         GltfLoadReport* report = nullptr);
+
+} // namespace vkdemo
