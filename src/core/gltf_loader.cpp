@@ -22,6 +22,8 @@
 #include <functional>
 #include <set>
 
+#include <tbb/parallel_for.h>
+
 namespace vkdemo {
 namespace {
 
@@ -350,67 +352,61 @@ struct Loader {
   }
 };
 
-// Decodes an image tinygltf found (embedded, data URI or external file) with OpenImageIO into
-// the SceneImage at the same index. Sizes are checked from the header, before decoding.
+// Images tinygltf found (embedded, data URI or external file) are kept encoded by the loader
+// callback, then the ones a material uses are decoded by OpenImageIO in parallel. Sizes are
+// checked from the header, before decoding.
 struct ImageSink {
-  std::vector<SceneImage> images;
-  double decodeMs = 0;
+  std::vector<std::vector<unsigned char>> encoded;
+  std::vector<std::string> names;
 };
 
-std::string sniffExtension(const unsigned char* bytes, int size) {
+std::string sniffExtension(const unsigned char* bytes, size_t size) {
   if (size >= 8 && std::memcmp(bytes, "\x89PNG\r\n\x1a\n", 8) == 0) return "png";
   if (size >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF) return "jpg";
   if (size >= 12 && std::memcmp(bytes, "RIFF", 4) == 0 && std::memcmp(bytes + 8, "WEBP", 4) == 0) return "webp";
   return "";
 }
 
-bool decodeImage(tinygltf::Image* image, const int index, std::string* err, std::string*, int, int, const unsigned char* bytes,
-                 int size, void* user) {
-  auto& sink = *static_cast<ImageSink*>(user);
-  const std::string what = "image " + std::to_string(index) + (image->uri.empty() || image->uri.rfind("data:", 0) == 0 ? "" : " (" + image->uri + ")");
-  auto failWith = [&](const std::string& m) {
-    *err = what + ": " + m;
-    return false;
-  };
-  const std::string ext = sniffExtension(bytes, size);
-  if (ext.empty()) return failWith("not a PNG, JPEG or WebP image");
-  OIIO::Filesystem::IOMemReader reader(bytes, size_t(size));
+// Decodes `bytes` into `out` (RGBA of 8 or 16 bits); returns an error message, empty on success.
+std::string decodeImage(const std::vector<unsigned char>& bytes, SceneImage& out) {
+  const std::string ext = sniffExtension(bytes.data(), bytes.size());
+  if (ext.empty()) return "not a PNG, JPEG or WebP image";
+  OIIO::Filesystem::IOMemReader reader(bytes.data(), bytes.size());
   auto in = OIIO::ImageInput::open("memory." + ext, nullptr, &reader);
-  if (!in) return failWith("cannot decode (" + OIIO::geterror() + ")");
+  if (!in) return "cannot decode (" + OIIO::geterror() + ")";
   const OIIO::ImageSpec& spec = in->spec();
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) return failWith("has zero size");
-  if (spec.width > kMaxTextureSide || spec.height > kMaxTextureSide ||
-      int64_t(spec.width) * spec.height > kMaxTextureTexels)
-    return failWith(std::to_string(spec.width) + "x" + std::to_string(spec.height) + " is larger than vkdemo's texture limit (" +
-                    std::to_string(kMaxTextureSide) + " a side, " + std::to_string(kMaxTextureTexels) + " texels)");
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) return "has zero size";
+  if (spec.width > kMaxTextureSide || spec.height > kMaxTextureSide || int64_t(spec.width) * spec.height > kMaxTextureTexels)
+    return std::to_string(spec.width) + "x" + std::to_string(spec.height) + " is larger than vkdemo's texture limit (" +
+           std::to_string(kMaxTextureSide) + " a side, " + std::to_string(kMaxTextureTexels) + " texels)";
   const int nc = spec.nchannels;
   const bool deep = spec.format.size() > 1;
-  std::vector<uint16_t> pixels(size_t(spec.width) * size_t(spec.height) * size_t(nc));
-  if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::UINT16, pixels.data()))
-    return failWith("cannot decode (" + in->geterror() + ")");
-  SceneImage& out = sink.images.at(size_t(index));
-  out.name = what;
+  const size_t texels = size_t(spec.width) * size_t(spec.height);
   out.width = spec.width;
   out.height = spec.height;
   out.bits = deep ? 16 : 8;
-  out.rgba.resize(size_t(spec.width) * size_t(spec.height) * 4);
-  const int shift = deep ? 0 : 8;
-  for (size_t i = 0, n = size_t(spec.width) * size_t(spec.height); i < n; ++i) {
-    const uint16_t* s = &pixels[i * size_t(nc)];
-    uint16_t r = s[0], g = nc >= 3 ? s[1] : s[0], b = nc >= 3 ? s[2] : s[0];
-    uint16_t a = nc == 2 ? s[1] : nc >= 4 ? s[3] : 65535;
-    uint16_t* d = &out.rgba[4 * i];
-    // OIIO widens 8-bit values v to v·257; the top byte is v again.
-    d[0] = uint16_t(r >> shift);
-    d[1] = uint16_t(g >> shift);
-    d[2] = uint16_t(b >> shift);
-    d[3] = uint16_t(a >> shift);
+  out.rgba.resize(texels * 4);
+  // Grey, grey + alpha, RGB and RGBA all become RGBA.
+  auto expand = [&](const auto* px, uint16_t opaque) {
+    for (size_t i = 0; i < texels; ++i) {
+      const auto* s = px + i * size_t(nc);
+      uint16_t* d = &out.rgba[4 * i];
+      d[0] = s[0];
+      d[1] = nc >= 3 ? s[1] : s[0];
+      d[2] = nc >= 3 ? s[2] : s[0];
+      d[3] = nc == 2 ? s[1] : nc >= 4 ? s[3] : opaque;
+    }
+  };
+  if (deep) {
+    std::vector<uint16_t> px(texels * size_t(nc));
+    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::UINT16, px.data())) return "cannot decode (" + in->geterror() + ")";
+    expand(px.data(), 65535);
+  } else {
+    std::vector<uint8_t> px(texels * size_t(nc));
+    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::UINT8, px.data())) return "cannot decode (" + in->geterror() + ")";
+    expand(px.data(), 255);
   }
-  // tinygltf wants some image description back; the pixels live in the sink.
-  image->width = spec.width;
-  image->height = spec.height;
-  image->component = 4;
-  return true;
+  return "";
 }
 
 Scene build(const std::string& file, const tinygltf::Model& model, ImageSink& sink, GltfLoadReport& report) {
@@ -421,21 +417,33 @@ Scene build(const std::string& file, const tinygltf::Model& model, ImageSink& si
     if (!kSupportedExtensions.count(ext)) L.warn("uses the extension " + ext + ", which vkdemo ignores");
 
   Scene scene;
-  scene.images = std::move(sink.images);
   for (const auto& s : model.samplers) scene.samplers.push_back(Loader::sampler(s));
   for (size_t i = 0; i < model.materials.size(); ++i) scene.materials.push_back(L.material(model.materials[i], i));
   const int defaultMaterial = int(scene.materials.size());
   scene.materials.push_back(SceneMaterial{}); // glTF's default material, for primitives without one
   scene.materials.back().name = "default";
-  for (size_t i = 0; i < scene.images.size(); ++i)
-    if (scene.images[i].rgba.empty()) {
-      // Only an error if a material uses it.
-      for (const SceneMaterial& m : scene.materials)
-        for (const TextureRef* t : {&m.baseColor, &m.metallicRoughness, &m.normal, &m.occlusion, &m.emissive})
-          if (t->image == int(i))
-            L.fail("image " + std::to_string(i) + (model.images[i].uri.empty() ? "" : " (" + model.images[i].uri + ")") +
-                   " could not be read");
-    }
+
+  // Decode the images materials use, in parallel; unused ones are never decoded.
+  auto t0 = Clock::now();
+  scene.images.resize(model.images.size());
+  std::vector<bool> used(model.images.size(), false);
+  for (const SceneMaterial& m : scene.materials)
+    for (const TextureRef* t : {&m.baseColor, &m.metallicRoughness, &m.normal, &m.occlusion, &m.emissive})
+      if (t->present()) used[size_t(t->image)] = true;
+  std::vector<std::string> errors(model.images.size());
+  sink.encoded.resize(model.images.size());
+  tbb::parallel_for(size_t(0), model.images.size(), [&](size_t i) {
+    const tinygltf::Image& image = model.images[i];
+    scene.images[i].name = "image " + std::to_string(i) +
+                           (image.uri.empty() || image.uri.rfind("data:", 0) == 0 ? "" : " (" + image.uri + ")");
+    if (!used[i]) return;
+    if (sink.encoded[i].empty()) errors[i] = "could not be read";
+    else errors[i] = decodeImage(sink.encoded[i], scene.images[i]);
+    sink.encoded[i] = {};
+  });
+  for (size_t i = 0; i < errors.size(); ++i)
+    if (!errors[i].empty()) L.fail(scene.images[i].name + ": " + errors[i]);
+  report.imagesMs = msSince(t0);
 
   // Roots: the default scene, else scene 0, else every node that is nobody's child.
   std::vector<int> roots;
@@ -454,7 +462,7 @@ Scene build(const std::string& file, const tinygltf::Model& model, ImageSink& si
 
   bool skippedNonTriangles = false, ignoredSkins = false;
   std::vector<int> visiting(model.nodes.size(), 0);
-  auto t0 = Clock::now();
+  t0 = Clock::now();
   std::function<void(int, const glm::mat4&, int)> visit = [&](int index, const glm::mat4& parent, int depth) {
     if (index < 0 || size_t(index) >= model.nodes.size()) L.fail("node " + std::to_string(index) + " does not exist");
     if (visiting[size_t(index)] || depth > 256) L.fail("node " + std::to_string(index) + " is its own ancestor (a cycle)");
@@ -506,17 +514,15 @@ Scene loadWith(const std::string& name, GltfLoadReport* reportOut,
   GltfLoadReport& report = reportOut ? *reportOut : local;
   tinygltf::TinyGLTF gltf;
   ImageSink sink;
-  // Images are decoded into the sink by index, grown on demand.
+  // Images are kept encoded, by index, and decoded once the materials say which are used.
   gltf.SetImageLoader(
-      [](tinygltf::Image* image, const int index, std::string* err, std::string* warn, int w, int h,
-         const unsigned char* bytes, int size, void* user) {
+      [](tinygltf::Image*, const int index, std::string*, std::string*, int, int, const unsigned char* bytes, int size,
+         void* user) {
         auto* s = static_cast<ImageSink*>(user);
-        if (index < 0) return false;
-        if (s->images.size() <= size_t(index)) s->images.resize(size_t(index) + 1);
-        auto t = Clock::now();
-        bool ok = decodeImage(image, index, err, warn, w, h, bytes, size, user);
-        s->decodeMs += msSince(t);
-        return ok;
+        if (index < 0 || size < 0) return false;
+        if (s->encoded.size() <= size_t(index)) s->encoded.resize(size_t(index) + 1);
+        s->encoded[size_t(index)].assign(bytes, bytes + size);
+        return true;
       },
       &sink);
   tinygltf::Model model;
@@ -529,9 +535,7 @@ Scene loadWith(const std::string& name, GltfLoadReport* reportOut,
     while (!first.empty() && (first.back() == ' ' || first.back() == '\r')) first.pop_back();
     throw InputError(name + ": " + first);
   }
-  sink.images.resize(model.images.size());
-  report.imagesMs = sink.decodeMs;
-  report.parseMs = msSince(t0) - sink.decodeMs;
+  report.parseMs = msSince(t0);
   Scene scene = build(name, model, sink, report);
   return scene;
 }
