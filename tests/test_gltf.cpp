@@ -8,6 +8,7 @@
 #include "test_util.h"
 
 #include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -59,6 +60,7 @@ struct QuadFile {
   std::string extensionsRequired; // e.g. "\"KHR_draco_mesh_compression\""
   int indexCountOverride = -1;
   int positionOffsetOverride = -1;
+  bool normalTexture = true; // false: no texture at all (heights given on the command line shade it)
 
   std::string json() const {
     std::vector<uint8_t> buf;
@@ -88,9 +90,13 @@ struct QuadFile {
          "{\"bufferView\":2,\"componentType\":5126,\"count\":4,\"type\":\"VEC2\"},"
          "{\"bufferView\":3,\"componentType\":5126,\"count\":4,\"type\":\"VEC4\"},"
          "{\"bufferView\":4,\"componentType\":5123,\"count\":" + std::to_string(indexCount) + ",\"type\":\"SCALAR\"}],";
-    s += "\"images\":[{\"uri\":\"" + image + "\"}],\"samplers\":[{\"magFilter\":9728,\"minFilter\":9728}],"
-         "\"textures\":[{\"source\":0,\"sampler\":0}],"
-         "\"materials\":[{\"normalTexture\":{\"index\":0},\"pbrMetallicRoughness\":{\"metallicFactor\":0}}],"
+    if (normalTexture)
+      s += "\"images\":[{\"uri\":\"" + image + "\"}],\"samplers\":[{\"magFilter\":9728,\"minFilter\":9728}],"
+           "\"textures\":[{\"source\":0,\"sampler\":0}],"
+           "\"materials\":[{\"normalTexture\":{\"index\":0},\"pbrMetallicRoughness\":{\"metallicFactor\":0}}],";
+    else
+      s += "\"materials\":[{\"pbrMetallicRoughness\":{\"metallicFactor\":0,\"roughnessFactor\":0.6}}],";
+    s +=
          "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0,\"NORMAL\":1,\"TEXCOORD_0\":2,\"TANGENT\":3},"
          "\"indices\":4,\"material\":0}]}],\"nodes\":[{\"mesh\":0}],\"scenes\":[{\"nodes\":[0]}],\"scene\":0}";
     return s;
@@ -133,6 +139,19 @@ protected:
     Frame f = renderFrame(ctx, setup, {View{RenderMode::Normal, {{0, 0}, {w, h}}}}, s);
     destroyFrameSetup(ctx, setup);
     return f.values;
+  }
+  // A picture of `scene` in `mode` (sRGB RGBA8).
+  std::vector<uint8_t> renderColour(const Scene& scene, RenderMode mode, const ViewSettings& view, uint32_t w, uint32_t h,
+                                    float heightScale = 0.01f) {
+    static EnvironmentImage sky = makeSkyEnvironment();
+    FrameSetup setup;
+    createFrameSetup(ctx, setup, scene, sky, heightScale, w, h);
+    RenderSettings s;
+    s.view = view;
+    s.heightScale = heightScale;
+    Frame f = renderFrame(ctx, setup, {View{mode, {{0, 0}, {w, h}}}}, s);
+    destroyFrameSetup(ctx, setup);
+    return f.rgba;
   }
   // `fovYDeg` small: nearly orthographic, so that every cell of a test panel is seen face-on
   // (a sphere of real geometry seen off-axis shows other normals at a pixel than a flat cell does).
@@ -562,6 +581,69 @@ TEST_F(GltfRenderTest, TwoSidedPlaneFromBelowFacesTheCamera) {
   auto [towardU, awayU] = facing(renderDebug(unflipped, DebugChannel::Normal, view, w, h));
   std::printf("back faces not flipped: %d pixels face the camera, %d face away\n", towardU, awayU);
   EXPECT_GT(awayU, int(w * h / 10));
+}
+
+// Goldens of the Khronos models as vkdemo renders them (lavapipe; VKDEMO_UPDATE_GOLDENS=1
+// rewrites them), compared through OpenImageIO with the tolerance of the built-in goldens.
+TEST_F(GltfRenderTest, KhronosModelsMatchTheirGoldens) {
+  const bool update = std::getenv("VKDEMO_UPDATE_GOLDENS") && std::string(std::getenv("VKDEMO_UPDATE_GOLDENS")) == "1";
+  const uint32_t w = 240, h = 240;
+  struct Case {
+    std::string model, file, golden;
+    float azimuth, elevation;
+  };
+  for (const Case& c : {Case{"NormalTangentTest", "NormalTangentTest.glb", "model-normal-tangent", 0, 0},
+                        Case{"NormalTangentMirrorTest", "NormalTangentMirrorTest.glb", "model-normal-tangent-mirror", 0, 0},
+                        Case{"Avocado", "Avocado.gltf", "model-avocado", 30, 20},
+                        Case{"TwoSidedPlane", "TwoSidedPlane.gltf", "model-two-sided-plane", 20, -50}}) {
+    Scene scene = loadGltf(asset(c.model, c.file));
+    auto image = renderColour(scene, RenderMode::Normal, frontView(scene, c.azimuth, c.elevation), w, h);
+    const std::string golden = std::string(VKDEMO_SOURCE_DIR) + "/tests/golden/" + c.golden + ".png";
+    if (update) {
+      writeRgba8(golden, int(w), int(h), image.data());
+      continue;
+    }
+    OIIO::ImageBuf expected(golden);
+    ASSERT_TRUE(expected.read(0, 0, 0, 3, true, OIIO::TypeDesc::UINT8)) << golden << ": " << expected.geterror();
+    OIIO::ImageBuf actual(OIIO::ImageSpec(int(w), int(h), 4, OIIO::TypeDesc::UINT8));
+    actual.set_pixels(OIIO::ROI::All(), OIIO::TypeDesc::UINT8, image.data());
+    auto cmp = OIIO::ImageBufAlgo::compare(OIIO::ImageBufAlgo::channels(actual, 3, {0, 1, 2}), expected, 0.1f, 0.02f);
+    std::printf("%-28s mean error %.5f, max %.3f, %zu pixels over 0.1\n", c.golden.c_str(), cmp.meanerror, cmp.maxerror,
+                cmp.nfail);
+    EXPECT_LT(cmp.meanerror, 0.004) << c.model;
+    EXPECT_LT(double(cmp.nfail), 0.005 * w * h) << c.model;
+  }
+}
+
+// Every mode on a model given heights (--height): a quad without a normal texture, so its
+// normal map is made from the cobble heights as the built-in scene's is. Each relief mode
+// changes the picture against diffuse, as on the built-in scene.
+TEST(GltfCli, EveryModeOnAModelWithHeights) {
+  TempDir dir;
+  QuadFile quad;
+  quad.normalTexture = false;
+  quad.tangents = {1, 0, 0, 1, 1, 0, 0, 1, 1, 0, 0, 1, 1, 0, 0, 1}; // B = +Y, up the image: not mirrored
+  writeText(dir.path("quad.gltf"), quad.json());
+  const std::string heights = std::string(VKDEMO_SOURCE_DIR) + "/assets/cobbles-height.png";
+  auto run = [&](const std::string& mode) {
+    const std::string out = dir.path(mode + ".png");
+    auto r = runVkdemo({"--model", dir.path("quad.gltf"), "--height", heights, "--height-scale", "0.08", "--camera",
+                        "20,35,2.2", "--mode", mode, "--size", "96x96", "-o", out, "--validate"});
+    EXPECT_EQ(r.exitCode, 0) << mode << ": " << r.err;
+    OIIO::ImageBuf img(out);
+    std::vector<uint8_t> px(96 * 96 * 3);
+    EXPECT_TRUE(img.get_pixels(OIIO::ROI(0, 96, 0, 96, 0, 1, 0, 3), OIIO::TypeDesc::UINT8, px.data())) << mode;
+    return px;
+  };
+  auto diffuse = run("diffuse");
+  for (const char* mode : {"normal", "bump", "parallax", "steep", "pom", "displacement", "compare"}) {
+    auto px = run(mode);
+    double d = 0;
+    for (size_t i = 0; i < px.size(); ++i) d += std::abs(int(px[i]) - int(diffuse[i]));
+    d /= double(px.size());
+    std::printf("%-13s differs from diffuse by %.2f / 255\n", mode, d);
+    EXPECT_GT(d, 2.0) << mode;
+  }
 }
 
 } // namespace vkdemo::test

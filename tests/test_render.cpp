@@ -92,7 +92,7 @@ const char* kModes[] = {"diffuse", "normal", "bump", "parallax", "steep", "pom",
 // Goldens rendered by this program on lavapipe; VKDEMO_UPDATE_GOLDENS=1 rewrites them. The
 // tolerance absorbs rasterisation and filtering differences of a driver update, not a changed technique.
 TEST_F(RenderTest, EveryModeMatchesItsGolden) {
-  const bool update = std::getenv("VKDEMO_UPDATE_GOLDENS") != nullptr;
+  const bool update = std::getenv("VKDEMO_UPDATE_GOLDENS") && std::string(std::getenv("VKDEMO_UPDATE_GOLDENS")) == "1";
   for (const char* mode : kModes) {
     auto image = render(mode);
     std::string golden = std::string(VKDEMO_SOURCE_DIR) + "/tests/golden/" + mode + ".png";

@@ -23,12 +23,12 @@ EnvironmentImage makeSkyEnvironment(int width) {
     if (elevation >= 0.0f) {
       // Haze at the horizon to deep blue at the zenith.
       const float t = std::pow(std::sin(elevation), 0.5f);
-      const float horizon[3] = {1.05f, 1.05f, 1.0f}, zenith[3] = {0.18f, 0.34f, 0.75f};
+      const float horizon[3] = {0.8f, 0.82f, 0.85f}, zenith[3] = {0.12f, 0.24f, 0.55f};
       for (int c = 0; c < 3; ++c) rgb[c] = horizon[c] + (zenith[c] - horizon[c]) * t;
     } else {
       // A dark, warm ground, slightly lighter toward the horizon; the step at 0 is the horizon.
       const float t = std::min(1.0f, -elevation / 0.6f);
-      const float nearHorizon[3] = {0.22f, 0.19f, 0.15f}, nadir[3] = {0.08f, 0.07f, 0.06f};
+      const float nearHorizon[3] = {0.16f, 0.14f, 0.11f}, nadir[3] = {0.05f, 0.045f, 0.04f};
       for (int c = 0; c < 3; ++c) rgb[c] = nearHorizon[c] + (nadir[c] - nearHorizon[c]) * t;
     }
     for (int x = 0; x < env.width; ++x) {

@@ -35,7 +35,7 @@ struct RenderSettings {
   float edgePx = 8.0f;              // displacement, adaptive: target edge length in pixels
   ViewSettings view;
   DebugChannel debug = DebugChannel::None;
-  float lightIntensity = 2.5f;       // illuminance of the directional light (linear units)
+  float lightIntensity = 3.0f;       // illuminance of the directional light (linear units)
   float environmentIntensity = 1.0f; // scales the image-based light
   // The seed's per-fragment frame (renormalised, re-orthogonalised) rather than the interpolated one.
   bool seedFrame = true;
