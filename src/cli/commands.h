@@ -13,5 +13,6 @@ Runner addDevicesCommand(CLI::App& app);
 Runner addMaterialCommand(CLI::App& app);
 Runner addBenchCommand(CLI::App& app);
 Runner addBenchRenderCommand(CLI::App& bench); // `bench render`, registered by addBenchCommand
+Runner addBenchLoadCommand(CLI::App& bench);   // `bench load`, likewise
 
 } // namespace vkdemo

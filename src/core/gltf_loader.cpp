@@ -21,6 +21,7 @@
 #include <fstream>
 #include <functional>
 #include <set>
+#include <type_traits>
 
 #include <tbb/parallel_for.h>
 
@@ -113,7 +114,7 @@ struct Loader {
   // Accessor `index` as `components` doubles per element (sparse substitution applied).
   // Any component type is accepted and converted: the core spec's normalized texcoords and
   // KHR_mesh_quantization's integer attributes alike.
-  std::vector<double> read(int index, int components, const std::string& what) const {
+  template <typename T = float> std::vector<T> read(int index, int components, const std::string& what) const {
     if (index < 0 || size_t(index) >= model.accessors.size())
       fail(what + ": accessor " + std::to_string(index) + " does not exist");
     const tinygltf::Accessor& a = model.accessors[size_t(index)];
@@ -125,12 +126,18 @@ struct Loader {
     if (csize == 0) fail(name + ": unknown component type " + std::to_string(a.componentType));
     if (uint64_t(a.count) > (uint64_t(1) << 28)) fail(name + ": count " + std::to_string(a.count) + " is out of range");
     const size_t count = size_t(a.count), elemSize = size_t(csize) * size_t(n);
-    std::vector<double> out(count * size_t(n), 0.0);
+    std::vector<T> out(count * size_t(n), T(0));
     if (a.bufferView >= 0) {
       size_t stride = 0;
       const uint8_t* base = viewData(a.bufferView, a.byteOffset, count, elemSize, stride, name);
-      for (size_t i = 0; i < count; ++i)
-        for (int c = 0; c < n; ++c) out[i * size_t(n) + size_t(c)] = component(base + i * stride + size_t(c * csize), a.componentType, a.normalized);
+      constexpr int native = std::is_same_v<T, float> ? TINYGLTF_COMPONENT_TYPE_FLOAT : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+      if (a.componentType == native && stride == elemSize) {
+        std::memcpy(out.data(), base, count * elemSize); // the common case: tightly packed, no conversion
+      } else {
+        for (size_t i = 0; i < count; ++i)
+          for (int c = 0; c < n; ++c)
+            out[i * size_t(n) + size_t(c)] = T(component(base + i * stride + size_t(c * csize), a.componentType, a.normalized));
+      }
     }
     if (a.sparse.isSparse) {
       const auto& sp = a.sparse;
@@ -147,22 +154,21 @@ struct Loader {
         const double target = component(idx + i * size_t(isize), sp.indices.componentType, false);
         if (target >= double(count)) fail(name + ": sparse index " + std::to_string(size_t(target)) + " is past its count");
         for (int c = 0; c < n; ++c)
-          out[size_t(target) * size_t(n) + size_t(c)] = component(val + i * elemSize + size_t(c * csize), a.componentType, a.normalized);
+          out[size_t(target) * size_t(n) + size_t(c)] = T(component(val + i * elemSize + size_t(c * csize), a.componentType, a.normalized));
       }
     }
-    for (size_t i = 0; i < out.size(); ++i)
-      if (!std::isfinite(out[i]))
-        fail(name + ": element " + std::to_string(i / size_t(n)) + " is not a finite number");
+    if constexpr (std::is_same_v<T, float>)
+      for (size_t i = 0; i < out.size(); ++i)
+        if (!std::isfinite(out[i])) fail(name + ": element " + std::to_string(i / size_t(n)) + " is not a finite number");
     return out;
   }
 
   std::vector<uint32_t> readIndices(int index, const std::string& what) const {
     const tinygltf::Accessor& a = model.accessors.at(size_t(index)); // range checked by read()
-    std::vector<double> v = read(index, 1, what);
     if (a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
         a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
       fail(what + ": indices must be unsigned 8, 16 or 32-bit integers");
-    return std::vector<uint32_t>(v.begin(), v.end());
+    return read<uint32_t>(index, 1, what);
   }
 
   // ---- meshes -------------------------------------------------------------------------
@@ -187,7 +193,7 @@ struct Loader {
   bool primitive(const tinygltf::Primitive& p, const std::string& what, Mesh& mesh, int normalTexCoord) {
     auto pos = p.attributes.find("POSITION");
     if (pos == p.attributes.end()) fail(what + ": has no POSITION");
-    std::vector<double> positions = read(pos->second, 3, what + " POSITION");
+    std::vector<float> positions = read(pos->second, 3, what + " POSITION");
     const size_t n = positions.size() / 3;
     std::vector<uint32_t> indices;
     if (p.indices >= 0) indices = readIndices(p.indices, what + " indices");
@@ -207,18 +213,18 @@ struct Loader {
     auto attribute = [&](const char* name, int components, auto&& store) {
       auto it = p.attributes.find(name);
       if (it == p.attributes.end()) return false;
-      std::vector<double> v = read(it->second, components, what + " " + name);
+      std::vector<float> v = read(it->second, components, what + " " + name);
       if (v.size() != n * size_t(components))
         fail(what + ": " + name + " has " + std::to_string(v.size() / size_t(components)) + " elements, POSITION has " +
              std::to_string(n));
       for (size_t i = 0; i < n; ++i) store(mesh.vertices[i], &v[i * size_t(components)]);
       return true;
     };
-    const bool hasNormals = attribute("NORMAL", 3, [](Vertex& v, const double* d) { v.normal = glm::vec3(d[0], d[1], d[2]); });
-    attribute("TEXCOORD_0", 2, [](Vertex& v, const double* d) { v.uv = glm::vec2(d[0], d[1]); });
-    attribute("TEXCOORD_1", 2, [](Vertex& v, const double* d) { v.uv1 = glm::vec2(d[0], d[1]); });
-    bool hasTangents = attribute("TANGENT", 4, [](Vertex& v, const double* d) {
-      v.tangent = glm::vec4(d[0], d[1], d[2], d[3] < 0.0 ? -1.0 : 1.0);
+    const bool hasNormals = attribute("NORMAL", 3, [](Vertex& v, const float* d) { v.normal = glm::vec3(d[0], d[1], d[2]); });
+    attribute("TEXCOORD_0", 2, [](Vertex& v, const float* d) { v.uv = glm::vec2(d[0], d[1]); });
+    attribute("TEXCOORD_1", 2, [](Vertex& v, const float* d) { v.uv1 = glm::vec2(d[0], d[1]); });
+    bool hasTangents = attribute("TANGENT", 4, [](Vertex& v, const float* d) {
+      v.tangent = glm::vec4(d[0], d[1], d[2], d[3] < 0.0f ? -1.0f : 1.0f);
     });
 
     if (!hasNormals) {
