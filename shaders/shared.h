@@ -107,6 +107,11 @@ struct EnvParams {
   vec4 params; // x: roughness of the level written, y: source level-0 width, z: samples, w: target width
 };
 
+// Mip generation (mips.comp.glsl).
+#define MIPS_GROUP 8
+#define MIPS_BINDING_SOURCE 0
+#define MIPS_BINDING_TARGET 1
+
 // std140: vec4s only, so C++ and GLSL agree without padding rules.
 struct FrameUniforms {
   mat4 viewProj;

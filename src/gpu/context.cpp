@@ -202,6 +202,9 @@ void createContext(Context& ctx, const ContextOptions& options) {
   VkPhysicalDeviceFeatures enabled{};
   ctx.tessellation = options.wantTessellation && supported.tessellationShader;
   enabled.tessellationShader = ctx.tessellation;
+  // Mip generation by compute writes each texture format through one shader (mips.comp).
+  ctx.storageWriteWithoutFormat = supported.shaderStorageImageWriteWithoutFormat;
+  enabled.shaderStorageImageWriteWithoutFormat = ctx.storageWriteWithoutFormat;
 
   VkPhysicalDeviceVulkan13Features supported13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
   VkPhysicalDeviceFeatures2 features2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &supported13};

@@ -36,6 +36,7 @@ struct Context {
   VkPhysicalDeviceMemoryProperties memoryProperties{};
   bool tessellation = false;        // tessellationShader feature enabled
   bool timestamps = false;          // queue family supports timestamps
+  bool storageWriteWithoutFormat = false; // shaderStorageImageWriteWithoutFormat enabled
   std::string deviceName;
   // Counted by the debug messenger; a run with validation that saw errors fails.
   std::atomic<int> validationErrors{0};

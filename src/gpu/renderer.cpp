@@ -1,5 +1,6 @@
 #include "gpu/renderer.h"
 
+#include "gpu/mips.h"
 #include "shared.h"
 
 #include <glm/gtc/packing.hpp>
@@ -115,7 +116,9 @@ struct SceneStaging {
   const Context& ctx;
   std::vector<Buffer> buffers;
   GpuTimer timer;
+  MipGenerator mips;
   ~SceneStaging() {
+    destroyMipGenerator(ctx, mips);
     destroyGpuTimer(ctx, timer);
     for (Buffer& b : buffers) destroyBuffer(ctx, b);
   }
@@ -172,7 +175,8 @@ void fillScene(const Context& ctx, SceneGpu& gpu, const Scene& scene, const Envi
   std::vector<std::pair<size_t, size_t>> uploads; // (texture index, staging index)
   auto newTexture = [&](uint32_t w, uint32_t h, VkFormat format, size_t bytes) -> void* {
     gpu.textures.emplace_back();
-    createImage(ctx, gpu.textures.back(), w, h, format, usage, mipLevelsFor(w, h));
+    createImage(ctx, gpu.textures.back(), w, h, format, usage | mipImageUsage(ctx, format), mipLevelsFor(w, h),
+                mipImageFlags(ctx, format));
     Buffer& b = stage.add(bytes);
     uploads.push_back({gpu.textures.size() - 1, stage.buffers.size() - 1});
     return b.mapped;
@@ -328,12 +332,15 @@ void fillScene(const Context& ctx, SceneGpu& gpu, const Scene& scene, const Envi
 
   // Upload every texture and make its mips in one submission.
   for (Buffer& b : stage.buffers) flushBuffer(ctx, b);
+  uint32_t levels = 0;
+  for (const Image& t : gpu.textures) levels += t.mipLevels - 1;
+  createMipGenerator(ctx, stage.mips, levels);
   createGpuTimer(ctx, stage.timer, 1);
   VkCommandBuffer cmd = beginOneShot(ctx);
   resetGpuTimer(cmd, stage.timer);
   uint32_t pass = timePassBegin(cmd, stage.timer);
   for (auto [texture, buffer] : uploads) copyBufferToLevel0(cmd, stage.buffers[buffer], gpu.textures[texture]);
-  for (auto [texture, buffer] : uploads) generateMips(cmd, gpu.textures[texture], textureReaders(ctx));
+  for (auto [texture, buffer] : uploads) recordMips(cmd, ctx, stage.mips, gpu.textures[texture], textureReaders(ctx));
   timePassEnd(cmd, stage.timer, pass);
   submitAndWait(ctx, cmd);
   gpu.uploadMs = readGpuTimes(ctx, stage.timer)[0];

@@ -92,8 +92,9 @@ uint32_t mipLevelsFor(uint32_t width, uint32_t height) {
 }
 
 void createImage(const Context& ctx, Image& image, uint32_t width, uint32_t height, VkFormat format,
-                 VkImageUsageFlags usage, uint32_t mipLevels) {
+                 VkImageUsageFlags usage, uint32_t mipLevels, VkImageCreateFlags flags) {
   VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+  info.flags = flags;
   info.imageType = VK_IMAGE_TYPE_2D;
   info.format = format;
   info.extent = {width, height, 1};
@@ -115,7 +116,13 @@ void createImage(const Context& ctx, Image& image, uint32_t width, uint32_t heig
   view.format = format;
   view.subresourceRange = {static_cast<VkImageAspectFlags>(depth ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT),
                            0, mipLevels, 0, 1};
+  // A mutable sRGB image written through UNORM storage views: its own views only sample.
+  VkImageViewUsageCreateInfo viewUsage{VK_STRUCTURE_TYPE_IMAGE_VIEW_USAGE_CREATE_INFO};
+  viewUsage.usage = usage & ~VkImageUsageFlags(VK_IMAGE_USAGE_STORAGE_BIT);
+  if ((usage & VK_IMAGE_USAGE_STORAGE_BIT) && !formatSupports(ctx, format, VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT))
+    view.pNext = &viewUsage;
   VK_CHECK(vkCreateImageView(ctx.device, &view, nullptr, &image.view));
+  image.usage = usage;
   image.format = format;
   image.width = width;
   image.height = height;
@@ -272,12 +279,16 @@ VkPipeline createComputePipeline(const Context& ctx, VkShaderModule module, VkPi
   return pipeline;
 }
 
-VkImageView createImageView(const Context& ctx, const Image& image, uint32_t baseMip, uint32_t count) {
+VkImageView createImageView(const Context& ctx, const Image& image, uint32_t baseMip, uint32_t count, VkFormat format) {
   VkImageViewCreateInfo view{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
   view.image = image.image;
   view.viewType = VK_IMAGE_VIEW_TYPE_2D;
-  view.format = image.format;
+  view.format = format == VK_FORMAT_UNDEFINED ? image.format : format;
   view.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, baseMip, count, 0, 1};
+  VkImageViewUsageCreateInfo viewUsage{VK_STRUCTURE_TYPE_IMAGE_VIEW_USAGE_CREATE_INFO};
+  viewUsage.usage = image.usage & ~VkImageUsageFlags(VK_IMAGE_USAGE_STORAGE_BIT);
+  if ((image.usage & VK_IMAGE_USAGE_STORAGE_BIT) && !formatSupports(ctx, view.format, VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT))
+    view.pNext = &viewUsage;
   VkImageView result;
   VK_CHECK(vkCreateImageView(ctx.device, &view, nullptr, &result));
   return result;

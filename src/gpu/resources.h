@@ -30,10 +30,11 @@ struct Image {
   VkDeviceMemory memory = VK_NULL_HANDLE;
   VkFormat format = VK_FORMAT_UNDEFINED;
   uint32_t width = 0, height = 0, mipLevels = 1;
+  VkImageUsageFlags usage = 0;
 };
 
 void createImage(const Context& ctx, Image& image, uint32_t width, uint32_t height, VkFormat format,
-                 VkImageUsageFlags usage, uint32_t mipLevels = 1);
+                 VkImageUsageFlags usage, uint32_t mipLevels = 1, VkImageCreateFlags flags = 0);
 void destroyImage(const Context& ctx, Image& image);
 
 uint32_t mipLevelsFor(uint32_t width, uint32_t height);
@@ -78,8 +79,10 @@ VkPipelineLayout createPipelineLayout(const Context& ctx, const VkDescriptorSetL
                                       VkPushConstantRange push);
 VkPipeline createComputePipeline(const Context& ctx, VkShaderModule module, VkPipelineLayout layout,
                                  const VkSpecializationInfo* spec = nullptr);
-// A view of mip levels [baseMip, baseMip + count) of `image` (e.g. one level as a storage image).
-VkImageView createImageView(const Context& ctx, const Image& image, uint32_t baseMip, uint32_t count);
+// A view of mip levels [baseMip, baseMip + count) of `image` (e.g. one level as a storage image),
+// in the image's format or another compatible one (VK_FORMAT_UNDEFINED: the image's).
+VkImageView createImageView(const Context& ctx, const Image& image, uint32_t baseMip, uint32_t count,
+                            VkFormat format = VK_FORMAT_UNDEFINED);
 
 // Level 0 of `dst` from `src` (the image goes UNDEFINED → TRANSFER_DST_OPTIMAL).
 void copyBufferToLevel0(VkCommandBuffer cmd, const Buffer& src, const Image& dst);
