@@ -583,6 +583,57 @@ TEST_F(GltfRenderTest, TwoSidedPlaneFromBelowFacesTheCamera) {
   EXPECT_GT(awayU, int(w * h / 10));
 }
 
+// alphaMode: MASK drops fragments below the cutoff; BLEND mixes with what lies behind, drawn
+// after the opaque geometry whatever the objects' order.
+TEST_F(GltfRenderTest, AlphaMaskAndBlend) {
+  TempDir dir;
+  writeQuad(dir, QuadFile{});
+  Scene scene = loadGltf(dir.path("quad.gltf"));
+  SceneObject front = scene.objects[0], back = scene.objects[0];
+  back.model = glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 0.0f, -0.5f));
+  SceneMaterial red = scene.materials[0], blue = scene.materials[0];
+  red.baseColorFactor = glm::vec4(0.9f, 0.1f, 0.1f, 1.0f);
+  blue.baseColorFactor = glm::vec4(0.1f, 0.1f, 0.9f, 0.5f);
+  scene.materials = {red, blue};
+  back.material = 0;
+  front.material = 1;
+  const uint32_t w = 64, h = 64;
+  ViewSettings view;
+  view.camera = {0.0f, 0.0f, 4.0f};
+  view.target = glm::vec3(0.0f);
+  auto centre = [&](Scene s) {
+    auto img = renderColour(s, RenderMode::Normal, view, w, h);
+    const uint8_t* p = &img[(size_t(h / 2) * w + w / 2) * 4];
+    return glm::ivec3(p[0], p[1], p[2]);
+  };
+  Scene onlyBack = scene;
+  onlyBack.objects = {back};
+  Scene opaqueFront = scene;
+  opaqueFront.objects = {front, back}; // the front first: blending must not depend on the order
+  opaqueFront.materials[1].baseColorFactor.a = 1.0f;
+  const glm::ivec3 behind = centre(onlyBack), solid = centre(opaqueFront);
+  Scene blended = scene;
+  blended.objects = {front, back};
+  blended.materials[1].alphaMode = AlphaMode::Blend;
+  const glm::ivec3 mixed = centre(blended);
+  Scene masked = blended;
+  masked.materials[1].alphaMode = AlphaMode::Mask;
+  masked.materials[1].alphaCutoff = 0.6f; // 0.5 < 0.6: the front quad is cut away
+  const glm::ivec3 cut = centre(masked);
+  masked.materials[1].alphaCutoff = 0.4f; // kept, and opaque
+  const glm::ivec3 kept = centre(masked);
+  std::printf("behind %d,%d,%d; opaque front %d,%d,%d; blended %d,%d,%d; masked away %d,%d,%d; mask kept %d,%d,%d\n", behind.r,
+              behind.g, behind.b, solid.r, solid.g, solid.b, mixed.r, mixed.g, mixed.b, cut.r, cut.g, cut.b, kept.r, kept.g,
+              kept.b);
+  EXPECT_EQ(cut, behind);
+  EXPECT_EQ(kept, solid);
+  // Half of each, in sRGB-encoded values blended in linear light: strictly between the two.
+  EXPECT_GT(mixed.r, solid.r + 10);
+  EXPECT_LT(mixed.r, behind.r - 10);
+  EXPECT_GT(mixed.b, behind.b + 10);
+  EXPECT_LT(mixed.b, solid.b - 10);
+}
+
 // Goldens of the Khronos models as vkdemo renders them (lavapipe; VKDEMO_UPDATE_GOLDENS=1
 // rewrites them), compared through OpenImageIO with the tolerance of the built-in goldens.
 TEST_F(GltfRenderTest, KhronosModelsMatchTheirGoldens) {

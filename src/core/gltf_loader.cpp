@@ -514,7 +514,7 @@ Scene build(const std::string& file, const tinygltf::Model& model, ImageSink& si
   return scene;
 }
 
-Scene loadWith(const std::string& name, GltfLoadReport* reportOut,
+Scene loadWith(const std::string& name, GltfLoadReport* reportOut, bool allowExternalFiles,
                const std::function<bool(tinygltf::TinyGLTF&, tinygltf::Model&, std::string&, std::string&)>& parse) {
   GltfLoadReport local;
   GltfLoadReport& report = reportOut ? *reportOut : local;
@@ -531,6 +531,43 @@ Scene loadWith(const std::string& name, GltfLoadReport* reportOut,
         return true;
       },
       &sink);
+  // External files through our own callbacks: regular files only, no shell expansion of names
+  // (tinygltf's default expands them with wordexp), nothing ever written, and none at all when
+  // there is no folder to resolve them against (the fuzz target).
+  struct Files {
+    bool allowed;
+  } files{allowExternalFiles};
+  tinygltf::FsCallbacks fs{};
+  fs.FileExists = [](const std::string& path, void* user) {
+    std::error_code ec;
+    return static_cast<Files*>(user)->allowed && std::filesystem::is_regular_file(path, ec);
+  };
+  fs.ExpandFilePath = [](const std::string& path, void*) { return path; };
+  fs.ReadWholeFile = [](std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
+    std::error_code ec;
+    if (!static_cast<Files*>(user)->allowed || !std::filesystem::is_regular_file(path, ec)) {
+      if (err) *err += "not a regular file: " + path + "\n";
+      return false;
+    }
+    const auto size = std::filesystem::file_size(path, ec);
+    if (ec || size > (uintmax_t(1) << 31)) {
+      if (err) *err += "cannot read (or larger than 2 GiB): " + path + "\n";
+      return false;
+    }
+    std::ifstream f(path, std::ios::binary);
+    out->resize(size_t(size));
+    if (!f.read(reinterpret_cast<char*>(out->data()), std::streamsize(size))) {
+      if (err) *err += "cannot read: " + path + "\n";
+      return false;
+    }
+    return true;
+  };
+  fs.WriteWholeFile = [](std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+    if (err) *err += "loading never writes files\n";
+    return false;
+  };
+  fs.user_data = &files;
+  gltf.SetFsCallbacks(fs);
   tinygltf::Model model;
   std::string err, warn;
   auto t0 = Clock::now();
@@ -538,6 +575,8 @@ Scene loadWith(const std::string& name, GltfLoadReport* reportOut,
   if (!ok) {
     // tinygltf's messages can span lines; the first line says what is wrong.
     std::string first = err.empty() ? std::string("not a glTF 2.0 file") : err.substr(0, err.find('\n'));
+    // The JSON parser quotes what it last read, which can be a whole base64 buffer.
+    if (auto quote = first.find("; last read:"); quote != std::string::npos) first.resize(quote);
     while (!first.empty() && (first.back() == ' ' || first.back() == '\r')) first.pop_back();
     throw InputError(name + ": " + first);
   }
@@ -567,7 +606,7 @@ Scene loadGltfFromMemory(const std::vector<uint8_t>& bytes, const std::string& n
   const bool glb = isGlb(bytes);
   if (!glb && bytes[0] != '{' && bytes[0] != ' ' && bytes[0] != '\n' && bytes[0] != '\r' && bytes[0] != '\t' && bytes[0] != 0xEF)
     throw InputError(name + ": not a glTF file (neither JSON nor the binary .glb format)");
-  return loadWith(name, report, [&](tinygltf::TinyGLTF& g, tinygltf::Model& m, std::string& err, std::string& warn) {
+  return loadWith(name, report, !baseDir.empty(), [&](tinygltf::TinyGLTF& g, tinygltf::Model& m, std::string& err, std::string& warn) {
     if (glb) return g.LoadBinaryFromMemory(&m, &err, &warn, bytes.data(), unsigned(bytes.size()), baseDir);
     return g.LoadASCIIFromString(&m, &err, &warn, reinterpret_cast<const char*>(bytes.data()), unsigned(bytes.size()), baseDir);
   });
