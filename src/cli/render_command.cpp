@@ -28,8 +28,10 @@ std::vector<std::string> debugChannelNames() {
 
 void addRenderOptions(CLI::App& app, RenderOptions& o) {
   app.add_option("--mode", o.mode,
-                 "diffuse | normal | bump | parallax | steep | pom | displacement | compare (the README explains each)")
-      ->capture_default_str();
+                 "diffuse | normal | bump | parallax | steep | pom | displacement | compare (the README explains each); "
+                 "a --model without --height defaults to normal")
+      ->capture_default_str()
+      ->each([&o](const std::string&) { o.modeGiven = true; });
   app.add_option("-o,--output", o.output, "Image to write (PNG, or any format OpenImageIO writes). Default: vkdemo-MODE.png");
   app.add_option("--size", o.size, "Image size WxH")->capture_default_str();
   app.add_option("--model", o.model, "glTF 2.0 model (.gltf or .glb) to render instead of the built-in scene");
@@ -110,6 +112,7 @@ void resolveRenderOptions(RenderOptions& o, uint32_t& width, uint32_t& height) {
     if (o.debug == toString(DebugChannel(c))) o.settings.debug = DebugChannel(c);
   if (!o.heightFile.empty() && o.model.empty())
     throw std::runtime_error("--height " + o.heightFile + ": only with --model (the built-in scene has its own heights)");
+  if (!o.model.empty() && o.heightFile.empty() && !o.modeGiven) o.mode = "normal";
   if (o.output.empty()) o.output = "vkdemo-" + o.mode + ".png";
 }
 

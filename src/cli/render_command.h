@@ -22,6 +22,7 @@ struct RenderOptions {
   std::string debug = "none";
   RenderSettings settings;
   bool heightScaleGiven = false;
+  bool modeGiven = false; // a model without heights defaults to `normal`, not `parallax`
   std::vector<float> light, camera, layers;
   int textureSize = 1024;
   bool noTessellation = false;
