@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <set>
+#include <stdexcept>
 #include <string>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -67,6 +68,14 @@ Mesh jitteredPlane(int n, glm::vec3 axisX, glm::vec3 axisZ, UvOf uvOf) {
   return m;
 }
 
+// Every test that both methods must pass runs once per method.
+class TangentMethods : public ::testing::TestWithParam<TangentMethod> {};
+INSTANTIATE_TEST_SUITE_P(Both, TangentMethods, ::testing::Values(TangentMethod::MikkTSpace, TangentMethod::Average),
+                         [](const auto& info) { return std::string(toString(info.param)); });
+
+// MikkTSpace computes face tangents in float, as its reference does: ~1e-6 off the exact frame.
+float frameTolerance(TangentMethod m) { return m == TangentMethod::MikkTSpace ? 1e-5f : 1e-6f; }
+
 struct AffineCase {
   const char* name;
   glm::mat2 M; // (s, t) = M·(x, z) + offset; glm::mat2 is column-major
@@ -78,7 +87,7 @@ struct AffineCase {
 
 // On a plane, (s, t) affine in (x, z) gives one exact (T, B) everywhere: T = ∂p/∂s and
 // B = −∂p/∂t from the inverse of M. Every vertex must reproduce it, whatever the corner angles.
-TEST(Tangents, PlaneWithAffineUvsMatchesAnalyticFrame) {
+TEST_P(TangentMethods, PlaneWithAffineUvsMatchesAnalyticFrame) {
   const float c = std::cos(0.5236f), s = std::sin(0.5236f);
   const AffineCase cases[] = {
       {"identity", glm::mat2(1, 0, 0, 1), {0, 0}, +1},
@@ -97,7 +106,7 @@ TEST(Tangents, PlaneWithAffineUvsMatchesAnalyticFrame) {
     SCOPED_TRACE(k.name);
     Mesh m = jitteredPlane(6, ax, az, [&](float x, float z) { return k.M * glm::vec2(x, z) + k.offset; });
     const size_t count = m.vertices.size();
-    computeTangents(m);
+    computeTangents(m, GetParam());
     ASSERT_EQ(m.vertices.size(), count) << "no split expected on a single-handed plane";
     const glm::mat2 inv = glm::inverse(k.M);
     const glm::vec3 tWant = inv[0][0] * ax + inv[0][1] * az;    // ∂p/∂s
@@ -116,7 +125,7 @@ TEST(Tangents, PlaneWithAffineUvsMatchesAnalyticFrame) {
 
 // On a curved surface the per-vertex frame must still turn uv motion into world motion: per
 // face, +u moves along +T' and "up the image" (−t) along +B'. Conformal uvs so both are tested.
-TEST(Tangents, FrameReconstructsFaceUvDerivatives) {
+TEST_P(TangentMethods, FrameReconstructsFaceUvDerivatives) {
   for (float mirror : {1.0f, -1.0f}) {
     SCOPED_TRACE(mirror > 0 ? "direct" : "mirrored");
     Mesh m;
@@ -136,7 +145,7 @@ TEST(Tangents, FrameReconstructsFaceUvDerivatives) {
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i)
         m.indices.insert(m.indices.end(), {at(i, j), at(i + 1, j), at(i, j + 1), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)});
-    computeTangents(m);
+    computeTangents(m, GetParam());
     expectWellFormed(m);
     float worstT = 0, worstB = 0;
     for (size_t f = 0; f < m.indices.size(); f += 3) {
@@ -167,7 +176,7 @@ TEST(Tangents, FrameReconstructsFaceUvDerivatives) {
 
 // Two charts meeting along an edge with split vertices (a uv seam): each side keeps its own
 // exact frame; averaging across would give the diagonal.
-TEST(Tangents, SeamSidesKeepTheirOwnFrames) {
+TEST_P(TangentMethods, SeamSidesKeepTheirOwnFrames) {
   Mesh m;
   const glm::vec3 up(0, 1, 0);
   // Left quad x ∈ [0,1]: uv = (x, z). Right quad x ∈ [1,2]: uv = (z, 5 − x), a chart turned 90°.
@@ -178,20 +187,20 @@ TEST(Tangents, SeamSidesKeepTheirOwnFrames) {
       for (float x : {float(side), float(side + 1)})
         m.vertices.push_back({{x, 0, z}, up, side ? right(x, z) : left(x, z), glm::vec4(0)});
   for (uint32_t b : {0u, 4u}) m.indices.insert(m.indices.end(), {b, b + 2, b + 1, b + 1, b + 2, b + 3});
-  computeTangents(m);
+  computeTangents(m, GetParam());
   ASSERT_EQ(m.vertices.size(), 8u);
   expectWellFormed(m);
   for (size_t i = 0; i < 8; ++i) {
     // Right chart: ∂p/∂s = +Z, up the image (−t) = +X, and (Z, X, Y) is right-handed.
-    expectVec(T(m.vertices[i]), i < 4 ? glm::vec3(1, 0, 0) : glm::vec3(0, 0, 1), 1e-6f, "T' vertex " + std::to_string(i));
-    expectVec(bitangent(m.vertices[i]), i < 4 ? glm::vec3(0, 0, -1) : glm::vec3(1, 0, 0), 1e-6f, "B' vertex " + std::to_string(i));
+    expectVec(T(m.vertices[i]), i < 4 ? glm::vec3(1, 0, 0) : glm::vec3(0, 0, 1), frameTolerance(GetParam()), "T' vertex " + std::to_string(i));
+    expectVec(bitangent(m.vertices[i]), i < 4 ? glm::vec3(0, 0, -1) : glm::vec3(1, 0, 0), frameTolerance(GetParam()), "B' vertex " + std::to_string(i));
     EXPECT_EQ(m.vertices[i].tangent.w, 1.0f);
   }
 }
 
 // A strip whose right half mirrors s around the middle column: that column's vertices are
 // shared by faces of both handedness and must be split, each side getting its exact frame.
-TEST(Tangents, MirroredHalfSplitsSharedVertices) {
+TEST_P(TangentMethods, MirroredHalfSplitsSharedVertices) {
   const int n = 8; // cells per half along x (2n rows along z)
   Mesh m = jitteredPlane(2 * n, {1, 0, 0}, {0, 0, 1}, [](float x, float z) {
     return glm::vec2(x <= 0.5f ? x : 1 - x, z); // continuous at x = ½, mirrored beyond
@@ -200,7 +209,7 @@ TEST(Tangents, MirroredHalfSplitsSharedVertices) {
   for (Vertex& v : m.vertices)
     if (std::abs(v.position.x - 0.5f) < 0.3f / (2 * n)) v.position.x = 0.5f, v.uv.x = 0.5f;
   const Mesh before = m;
-  computeTangents(m);
+  computeTangents(m, GetParam());
   expectWellFormed(m);
   const size_t middle = 2 * n + 1; // vertices on x = ½
   ASSERT_EQ(m.vertices.size(), before.vertices.size() + middle);
@@ -219,8 +228,8 @@ TEST(Tangents, MirroredHalfSplitsSharedVertices) {
     const bool mirrored = centroid.x > 0.5f;
     for (int k = 0; k < 3; ++k) {
       const Vertex& v = m.vertices[m.indices[f + k]];
-      expectVec(T(v), mirrored ? glm::vec3(-1, 0, 0) : glm::vec3(1, 0, 0), 1e-6f, "T' face " + std::to_string(f / 3));
-      expectVec(bitangent(v), glm::vec3(0, 0, -1), 1e-6f, "B' face " + std::to_string(f / 3));
+      expectVec(T(v), mirrored ? glm::vec3(-1, 0, 0) : glm::vec3(1, 0, 0), frameTolerance(GetParam()), "T' face " + std::to_string(f / 3));
+      expectVec(bitangent(v), glm::vec3(0, 0, -1), frameTolerance(GetParam()), "B' face " + std::to_string(f / 3));
       EXPECT_EQ(v.tangent.w, mirrored ? -1.0f : 1.0f);
       signs.insert(v.tangent.w);
     }
@@ -229,7 +238,8 @@ TEST(Tangents, MirroredHalfSplitsSharedVertices) {
 }
 
 // Zero-area and collinear uvs have no inverse: no NaN, unit, ⟂ N, m = +1 when nothing to borrow.
-TEST(Tangents, DegenerateUvTriangleIsFiniteUnitAndPerpendicular) {
+// A valid triangle elsewhere gives the mesh some UV area (else it is an error, below).
+TEST_P(TangentMethods, DegenerateUvTriangleIsFiniteUnitAndPerpendicular) {
   const glm::vec3 n = glm::normalize(glm::vec3(1, 2, 3));
   const glm::vec3 a = glm::normalize(glm::cross(n, glm::vec3(0, 0, 1))), b = glm::cross(n, a);
   const glm::vec2 uvSets[][3] = {{{0.5f, 0.5f}, {0.5f, 0.5f}, {0.5f, 0.5f}}, // zero area, one point
@@ -237,11 +247,52 @@ TEST(Tangents, DegenerateUvTriangleIsFiniteUnitAndPerpendicular) {
                                  {{0, 0}, {1, 0}, {1, 0}}};                  // two equal
   for (const auto& uvs : uvSets) {
     Mesh m;
-    m.vertices = {{{0, 0, 0}, n, uvs[0], {}}, {a, n, uvs[1], {}}, {b, n, uvs[2], {}}};
-    m.indices = {0, 1, 2};
-    computeTangents(m);
+    const glm::vec3 far(10, 0, 0);
+    m.vertices = {{{0, 0, 0}, n, uvs[0], {}}, {a, n, uvs[1], {}}, {b, n, uvs[2], {}},
+                  {far, n, {0, 0}, {}}, {far + a, n, {1, 0}, {}}, {far + b, n, {0, 1}, {}}};
+    m.indices = {0, 1, 2, 3, 4, 5};
+    const TangentReport report = computeTangents(m, GetParam());
     expectWellFormed(m);
-    for (const Vertex& v : m.vertices) EXPECT_EQ(v.tangent.w, 1.0f);
+    EXPECT_EQ(report.zeroUvAreaTriangles, 1u);
+    EXPECT_EQ(report.fallbackCorners, 3u);
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(m.vertices[i].tangent.w, 1.0f);
+  }
+}
+
+// Without texture coordinates (a glTF primitive without TEXCOORD_0 loads with every uv at 0) no
+// frame can be made: one clear error, for a single triangle and for a whole mesh.
+TEST_P(TangentMethods, NoUvAreaAnywhereIsAnError) {
+  Mesh m;
+  m.vertices = {{{0, 0, 0}, {0, 0, 1}, {0, 0}, {}}, {{1, 0, 0}, {0, 0, 1}, {0, 0}, {}}, {{0, 1, 0}, {0, 0, 1}, {0, 0}, {}}};
+  m.indices = {0, 1, 2};
+  for (int copies : {1, 50}) {
+    Mesh many = m;
+    for (int i = 1; i < copies; ++i) many.indices.insert(many.indices.end(), {0, 1, 2});
+    try {
+      computeTangents(many, GetParam());
+      ADD_FAILURE() << "no error for a mesh without uv area";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("tangents need texture coordinates"), std::string::npos) << e.what();
+    }
+  }
+  m.indices = {0, 1, 3};
+  EXPECT_THROW(computeTangents(m, GetParam()), std::invalid_argument) << "index past the last vertex";
+}
+
+// A single triangle is a whole mesh: its exact frame, unit, ⟂ N, no split.
+TEST_P(TangentMethods, SingleTriangle) {
+  Mesh m;
+  const glm::vec3 n(0, 0, 1);
+  m.vertices = {{{0, 0, 0}, n, {0.25f, 0.75f}, {}}, {{2, 0, 0}, n, {0.75f, 0.75f}, {}}, {{0, 1, 0}, n, {0.25f, 0.5f}, {}}};
+  m.indices = {0, 1, 2};
+  const TangentReport report = computeTangents(m, GetParam());
+  ASSERT_EQ(m.vertices.size(), 3u);
+  EXPECT_EQ(report.verticesAdded, 0u);
+  expectWellFormed(m);
+  for (const Vertex& v : m.vertices) {
+    expectVec(T(v), {1, 0, 0}, frameTolerance(GetParam()), "T'");
+    expectVec(bitangent(v), {0, 1, 0}, frameTolerance(GetParam()), "B' (t decreases toward +y)");
+    EXPECT_EQ(v.tangent.w, 1.0f);
   }
 }
 
@@ -256,7 +307,7 @@ TEST(Tangents, DegenerateFaceBorrowsNeighbourFrame) {
                   {{0, 0, 1}, up, {0, 1}, {}}, {{1, 0, 1}, up, {mirror, 1}, {}},
                   {{1.5f, 0, 0.5f}, up, {mirror, 0.5f}, {}}};
     m.indices = {0, 2, 1, 1, 2, 3, 1, 3, 4};
-    computeTangents(m);
+    computeTangents(m, TangentMethod::Average);
     expectWellFormed(m);
     expectVec(T(m.vertices[4]), {mirror, 0, 0}, 1e-6f, "borrowed T'");
     EXPECT_EQ(m.vertices[4].tangent.w, mirror);
@@ -265,7 +316,7 @@ TEST(Tangents, DegenerateFaceBorrowsNeighbourFrame) {
 
 // Zero normals, coincident or collinear positions: frames stay finite, unit and ⟂ the
 // geometric normal where one exists.
-TEST(Tangents, ZeroNormalsAndDegenerateTrianglesNeverNaN) {
+TEST_P(TangentMethods, ZeroNormalsAndDegenerateTrianglesNeverNaN) {
   Mesh m;
   const glm::vec3 zero(0);
   m.vertices = {
@@ -277,13 +328,13 @@ TEST(Tangents, ZeroNormalsAndDegenerateTrianglesNeverNaN) {
       {{0, 0, 5}, {1, 0, 0}, {0, 0}, {}}, {{1, 1, 5}, zero, {1, 0}, {}}, {{2, 2, 5}, {0, 0, 1}, {0, 1}, {}},
   };
   m.indices = {0, 1, 2, 3, 4, 5, 6, 7, 8, 0, 0, 1, /* trailing partial triangle: */ 1, 2};
-  computeTangents(m);
+  computeTangents(m, GetParam());
   expectWellFormed(m);
   for (int i = 0; i < 3; ++i) {
-    expectVec(T(m.vertices[i]), {1, 0, 0}, 1e-6f, "zero normal, valid face");
+    expectVec(T(m.vertices[i]), {1, 0, 0}, frameTolerance(GetParam()), "zero normal, valid face");
     EXPECT_EQ(m.vertices[i].tangent.w, 1.0f); // (X, up the image = +Y, +Z) is right-handed
   }
   Mesh empty;
-  computeTangents(empty);
+  computeTangents(empty, GetParam());
   EXPECT_TRUE(empty.vertices.empty());
 }
