@@ -1,9 +1,10 @@
 find_package(GTest REQUIRED)
+find_package(TinyGLTF REQUIRED) # test fixtures are read with it (tests/gltf_fixture.cpp)
 include(GoogleTest)
 
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(vkdemo_tests ${TEST_SOURCES})
-target_link_libraries(vkdemo_tests PRIVATE vkdemo_gpu GTest::gtest GTest::gtest_main)
+target_link_libraries(vkdemo_tests PRIVATE vkdemo_gpu TinyGLTF::TinyGLTF GTest::gtest GTest::gtest_main)
 target_compile_definitions(vkdemo_tests PRIVATE
   VKDEMO_BINARY="$<TARGET_FILE:vkdemo>"
   VKDEMO_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
