@@ -28,16 +28,23 @@
 // its placeholder frame (1, 0, 0), w = −1 (a "group with any" face that no group reached, or a
 // group whose tangents cancel), this copies the first frame at the same welded vertex, else
 // uses a fixed perpendicular to N with w = +1, so every output is unit and ⟂ N.
+//
+// Speed: everything after welding is done per welded vertex, in parallel, on that vertex's own
+// corners: neighbours across the edges at a vertex are found among the corners at that vertex
+// (every half-edge of such an edge starts or ends there), so no global edge table is built.
+// Memory is kept to a few arrays of 4 bytes a corner, because on the machines this runs on
+// touching fresh memory costs more than the arithmetic.
 #include <algorithm>
+#include <atomic>
 #include <cfloat>
 #include <cmath>
 #include <cstring>
+#include <tuple>
 #include <vector>
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_reduce.h>
-#include <tbb/parallel_sort.h>
 
 #include "core/tangents_internal.h"
 
@@ -61,9 +68,8 @@ uint32_t prevCorner(uint32_t c) { return c % 3 == 0 ? c + 2 : c - 1; }
 // Texcoord as MikkTSpace sees it: v up the image.
 glm::vec2 texcoordVUp(const Vertex& v) { return {v.uv.x, 1.0f - v.uv.y}; }
 
-// Parallel loop over [0, n) in blocks, with the body taking one index.
-template <class F> void parallelFor(size_t n, F body) {
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
+template <class F> void parallelFor(size_t n, size_t grain, F body) {
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, grain), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t i = r.begin(); i != r.end(); ++i) body(i);
   });
 }
@@ -72,8 +78,7 @@ uint64_t mix(uint64_t h, float f) {
   uint32_t bits;
   f = f == 0.0f ? 0.0f : f; // −0 welds with +0, as float == says
   std::memcpy(&bits, &f, 4);
-  h ^= bits;
-  h *= 0x9E3779B97F4A7C15ull;
+  h = (h ^ bits) * 0x9E3779B97F4A7C15ull;
   return h ^ (h >> 29);
 }
 
@@ -81,177 +86,74 @@ bool sameWeldData(const Vertex& a, const Vertex& b) {
   return a.position == b.position && a.normal == b.normal && texcoordVUp(a) == texcoordVUp(b);
 }
 
-// weld[v] = the smallest vertex index with v's exact position, normal and texcoord. Sorting by
-// a hash puts equal vertices next to each other; runs are then compared exactly.
+// weld[v] = the smallest vertex index with v's exact position, normal and texcoord, whatever the
+// order of insertion: an open-addressing table filled in parallel, where a slot keeps the
+// smallest index of its class (compare-and-swap).
 std::vector<uint32_t> weldVertices(const std::vector<Vertex>& verts) {
-  struct Key {
-    uint64_t hash;
-    uint32_t vertex;
-  };
-  std::vector<Key> keys(verts.size());
-  parallelFor(verts.size(), [&](size_t v) {
+  size_t size = 1024;
+  while (size < 2 * verts.size()) size *= 2;
+  const size_t mask = size - 1;
+  std::vector<uint32_t> table(size, kNone);
+  const auto hashOf = [&](uint32_t v) {
     const Vertex& x = verts[v];
     const glm::vec2 st = texcoordVUp(x);
     uint64_t h = 0x243F6A8885A308D3ull;
     for (float f : {x.position.x, x.position.y, x.position.z, x.normal.x, x.normal.y, x.normal.z, st.x, st.y})
       h = mix(h, f);
-    keys[v] = {h, uint32_t(v)};
-  });
-  tbb::parallel_sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
-    return a.hash != b.hash ? a.hash < b.hash : a.vertex < b.vertex;
+    return size_t(h) & mask;
+  };
+  parallelFor(verts.size(), 4096, [&](size_t i) {
+    const uint32_t v = uint32_t(i);
+    for (size_t h = hashOf(v);; h = (h + 1) & mask) {
+      std::atomic_ref<uint32_t> slot(table[h]);
+      uint32_t held = slot.load(std::memory_order_acquire);
+      while (held == kNone && !slot.compare_exchange_weak(held, v, std::memory_order_acq_rel)) {
+      }
+      if (held == kNone) return; // inserted
+      if (!sameWeldData(verts[held], verts[v])) continue;
+      while (v < held && !slot.compare_exchange_weak(held, v, std::memory_order_acq_rel)) {
+      }
+      return;
+    }
   });
   std::vector<uint32_t> weld(verts.size());
-  parallelFor(keys.size(), [&](size_t i) {
-    if (i > 0 && keys[i - 1].hash == keys[i].hash) return; // not the start of a run
-    size_t end = i + 1;
-    while (end < keys.size() && keys[end].hash == keys[i].hash) ++end;
-    for (size_t k = i; k < end; ++k) {
-      uint32_t rep = keys[k].vertex;
-      for (size_t l = i; l < k; ++l)
-        if (sameWeldData(verts[keys[l].vertex], verts[keys[k].vertex])) {
-          rep = weld[keys[l].vertex];
-          break;
-        }
-      weld[keys[k].vertex] = rep;
-    }
+  parallelFor(verts.size(), 4096, [&](size_t v) {
+    for (size_t h = hashOf(uint32_t(v));; h = (h + 1) & mask)
+      if (sameWeldData(verts[table[h]], verts[v])) {
+        weld[v] = table[h];
+        return;
+      }
   });
   return weld;
 }
 
-struct Faces {
-  std::vector<uint8_t> flags;
-  std::vector<glm::vec3> tangent; // unit ∂p/∂u times the orientation sign; 0 where none
+// Unit ∂p/∂u of a triangle, times its orientation sign, in the reference's float expressions
+// (0 where the texcoord area or ∂p/∂u vanish), and its flags.
+struct FaceTangent {
+  glm::vec3 tangent{0};
+  uint8_t flags = 0;
 };
 
-// Step 3, in float, in the reference's own expressions, so its zero tests fall the same way.
-Faces classifyFaces(const std::vector<Vertex>& verts, const std::vector<uint32_t>& cornerWeld, size_t nTriangles) {
-  Faces f;
-  f.flags.resize(nTriangles);
-  f.tangent.resize(nTriangles, glm::vec3(0));
-  parallelFor(nTriangles, [&](size_t t) {
-    const Vertex& a = verts[cornerWeld[3 * t]];
-    const Vertex& b = verts[cornerWeld[3 * t + 1]];
-    const Vertex& c = verts[cornerWeld[3 * t + 2]];
-    if (a.position == b.position || a.position == c.position || b.position == c.position) {
-      f.flags[t] = kDegenerate;
-      return;
-    }
-    const glm::vec2 ta = texcoordVUp(a), tb = texcoordVUp(b), tc = texcoordVUp(c);
-    const float t21x = tb.x - ta.x, t21y = tb.y - ta.y, t31x = tc.x - ta.x, t31y = tc.y - ta.y;
-    const glm::vec3 d1 = b.position - a.position, d2 = c.position - a.position;
-    const float signedArea = t21x * t31y - t21y * t31x;
-    const glm::vec3 os = t31y * d1 - t21y * d2;  // ∂p/∂u times the area
-    const glm::vec3 ot = -t31x * d1 + t21x * d2; // ∂p/∂v times the area
-    uint8_t flags = kGroupWithAny | (signedArea > 0 ? kOrientPreserving : 0);
-    if (notZero(signedArea)) {
-      const float lenOs2 = glm::dot(os, os), lenOt2 = glm::dot(ot, ot);
-      if (notZero(lenOs2)) f.tangent[t] = os * ((signedArea > 0 ? 1.0f : -1.0f) / std::sqrt(lenOs2));
-      if (notZero(lenOs2) && notZero(lenOt2)) flags &= uint8_t(~kGroupWithAny);
-    }
-    f.flags[t] = flags;
-  });
+FaceTangent faceTangent(const Vertex& a, const Vertex& b, const Vertex& c) {
+  FaceTangent f;
+  if (a.position == b.position || a.position == c.position || b.position == c.position) {
+    f.flags = kDegenerate;
+    return f;
+  }
+  const glm::vec2 ta = texcoordVUp(a), tb = texcoordVUp(b), tc = texcoordVUp(c);
+  const float t21x = tb.x - ta.x, t21y = tb.y - ta.y, t31x = tc.x - ta.x, t31y = tc.y - ta.y;
+  const glm::vec3 d1 = b.position - a.position, d2 = c.position - a.position;
+  const float signedArea = t21x * t31y - t21y * t31x;
+  const glm::vec3 os = t31y * d1 - t21y * d2;  // ∂p/∂u times the area
+  const glm::vec3 ot = -t31x * d1 + t21x * d2; // ∂p/∂v times the area
+  f.flags = kGroupWithAny | (signedArea > 0 ? kOrientPreserving : 0);
+  if (notZero(signedArea)) {
+    const float lenOs2 = glm::dot(os, os), lenOt2 = glm::dot(ot, ot);
+    if (notZero(lenOs2)) f.tangent = os * ((signedArea > 0 ? 1.0f : -1.0f) / std::sqrt(lenOs2));
+    if (notZero(lenOs2) && notZero(lenOt2)) f.flags &= uint8_t(~kGroupWithAny);
+  }
   return f;
 }
-
-// Corners by welded vertex, each list in corner order (= triangle order, which the reference's
-// tie-breaks follow).
-struct CornerLists {
-  std::vector<uint32_t> start; // welded vertex w's corners: list[start[w] .. start[w + 1])
-  std::vector<uint32_t> list;
-};
-
-CornerLists cornersByVertex(const std::vector<uint32_t>& cornerWeld, size_t nVertices) {
-  CornerLists l;
-  l.start.assign(nVertices + 1, 0);
-  for (uint32_t w : cornerWeld) ++l.start[w + 1];
-  for (size_t v = 0; v < nVertices; ++v) l.start[v + 1] += l.start[v];
-  l.list.resize(cornerWeld.size());
-  std::vector<uint32_t> fill(l.start.begin(), l.start.end() - 1);
-  for (size_t c = 0; c < cornerWeld.size(); ++c) l.list[fill[cornerWeld[c]]++] = uint32_t(c);
-  return l;
-}
-
-// Step 4: the triangle across the edge that starts at corner c (c → next), or kNone.
-uint32_t neighbourAcross(uint32_t c, const std::vector<uint32_t>& cornerWeld, const CornerLists& lists,
-                         const std::vector<uint8_t>& flags) {
-  const uint32_t a = cornerWeld[c], b = cornerWeld[nextCorner(c)];
-  // Half-edges of this edge: b → a (opposite, the candidates) and a → b (this one and any copies).
-  uint32_t opposite = kNone;
-  int nOpposite = 0, nSame = 0;
-  for (uint32_t i = lists.start[b]; i < lists.start[b + 1]; ++i) {
-    const uint32_t k = lists.list[i];
-    if (!(flags[k / 3] & kDegenerate) && cornerWeld[nextCorner(k)] == a) opposite = k, ++nOpposite;
-  }
-  for (uint32_t i = lists.start[a]; i < lists.start[a + 1]; ++i) {
-    const uint32_t k = lists.list[i];
-    if (!(flags[k / 3] & kDegenerate) && cornerWeld[nextCorner(k)] == b) ++nSame;
-  }
-  if (nOpposite == 0) return kNone;
-  if (nOpposite == 1 && nSame == 1) return opposite / 3; // a manifold edge: nearly always
-  // Non-manifold: pair the half-edges in corner order, each unpaired one with the first later
-  // unpaired one of the other direction, and read off c's partner.
-  struct HalfEdge {
-    uint32_t corner;
-    bool forward;
-    uint32_t partner = kNone;
-  };
-  std::vector<HalfEdge> edges;
-  for (uint32_t i = lists.start[a]; i < lists.start[a + 1]; ++i) {
-    const uint32_t k = lists.list[i];
-    if (!(flags[k / 3] & kDegenerate) && cornerWeld[nextCorner(k)] == b) edges.push_back({k, true});
-  }
-  for (uint32_t i = lists.start[b]; i < lists.start[b + 1]; ++i) {
-    const uint32_t k = lists.list[i];
-    if (!(flags[k / 3] & kDegenerate) && cornerWeld[nextCorner(k)] == a) edges.push_back({k, false});
-  }
-  std::sort(edges.begin(), edges.end(), [](const HalfEdge& x, const HalfEdge& y) { return x.corner < y.corner; });
-  for (size_t i = 0; i < edges.size(); ++i) {
-    if (edges[i].partner != kNone) continue;
-    for (size_t j = i + 1; j < edges.size(); ++j)
-      if (edges[j].partner == kNone && edges[j].forward != edges[i].forward) {
-        edges[i].partner = edges[j].corner;
-        edges[j].partner = edges[i].corner;
-        break;
-      }
-    if (edges[i].corner == c) break;
-  }
-  for (const HalfEdge& e : edges)
-    if (e.corner == c) return e.partner == kNone ? kNone : e.partner / 3;
-  return kNone;
-}
-
-struct Grouping {
-  const std::vector<uint32_t>& cornerWeld;
-  const std::vector<uint32_t>& neighbour; // per corner: the triangle across edge (c → next)
-  std::vector<uint8_t>& flags;
-  std::vector<uint32_t>& group; // per corner: the corner that started its group, or kNone
-  std::vector<uint32_t> stack;
-
-  // Step 5: a group at the welded vertex of corner `seed`, grown through neighbour edges around
-  // that vertex. Only faces of the group's orientation join; a "group with any" face not yet in
-  // any group takes the group's orientation first (the reference's one order dependence).
-  void grow(uint32_t seed) {
-    const uint32_t v = cornerWeld[seed];
-    const uint8_t orient = flags[seed / 3] & kOrientPreserving;
-    group[seed] = seed;
-    stack.assign({neighbour[seed], neighbour[prevCorner(seed)]});
-    while (!stack.empty()) {
-      const uint32_t t = stack.back();
-      stack.pop_back();
-      if (t == kNone) continue;
-      uint32_t k = 3 * t;
-      while (cornerWeld[k] != v) ++k; // a neighbour across an edge at v has a corner at v
-      if (group[k] != kNone) continue;
-      uint8_t& f = flags[t];
-      if ((f & kGroupWithAny) && group[3 * t] == kNone && group[3 * t + 1] == kNone && group[3 * t + 2] == kNone)
-        f = uint8_t((f & ~kOrientPreserving) | orient);
-      if ((f & kOrientPreserving) != orient) continue;
-      group[k] = seed;
-      stack.push_back(neighbour[k]);
-      stack.push_back(neighbour[prevCorner(k)]);
-    }
-  }
-};
 
 // Unit v − (n·v)n, or 0 where that vanishes (the reference leaves zero vectors as they are).
 dvec3 projectUnit(const dvec3& n, const dvec3& v) {
@@ -265,155 +167,286 @@ glm::vec4 fallbackFrame(const dvec3& n) {
   return glm::vec4(glm::vec3(glm::length(t) > 0.5 ? t : anyPerpendicular(n)), 1.0f);
 }
 
+struct Mikk {
+  const std::vector<Vertex>& verts;
+  const std::vector<uint32_t>& idx;
+  std::vector<uint32_t> weld;            // per vertex, its welded representative
+  std::vector<dvec3> normals;            // per vertex, only where some normal is unusable
+  std::vector<uint8_t> flags;            // per triangle
+  std::vector<uint32_t> start, list;     // corners by welded vertex, each list in corner order
+  std::vector<uint32_t> group;           // per corner, only with "group with any" faces
+  std::vector<uint8_t> ordered;          // per vertex: touches a "group with any" face
+
+  uint32_t weldOf(uint32_t c) const { return weld[idx[c]]; }
+  dvec3 normal(uint32_t v) const { return normals.empty() ? glm::normalize(dvec3(verts[v].normal)) : normals[v]; }
+  bool good(uint32_t t) const { return !(flags[t] & kDegenerate); }
+  bool contributes(uint32_t t) const { return !(flags[t] & (kDegenerate | kGroupWithAny)); }
+};
+
+// The corners at one welded vertex, with the neighbour relation between their faces (steps 4
+// and 5). Buffers are reused from vertex to vertex.
+struct Fan {
+  struct Corner {
+    uint32_t corner, next, prev; // the corner, and the welded vertices after and before it
+    uint32_t out = kNone, in = kNone; // local index of the face across (v → next), (prev → v)
+    uint32_t group = kNone;           // local index of the group's seed (or global seed corner)
+  };
+  std::vector<Corner> c;
+  std::vector<std::pair<uint32_t, uint32_t>> byNext, byPrev; // (welded vertex, local index), sorted
+  struct HalfEdge {
+    uint32_t id, local; // reference order: corner where the half-edge starts
+    bool outgoing;      // v → x, else x → v
+    uint32_t partner = kNone;
+  };
+  std::vector<HalfEdge> edges;
+  std::vector<uint32_t> stack;
+
+  void build(const Mikk& m, uint32_t w) {
+    c.clear();
+    for (uint32_t i = m.start[w]; i < m.start[w + 1]; ++i) {
+      const uint32_t k = m.list[i];
+      c.push_back({k, m.weldOf(nextCorner(k)), m.weldOf(prevCorner(k))});
+    }
+    // Small fans are searched directly; large ones (a disc's centre) through sorted lists.
+    const bool large = c.size() > 32;
+    if (large) {
+      byNext.clear();
+      byPrev.clear();
+      for (uint32_t j = 0; j < c.size(); ++j)
+        if (m.good(c[j].corner / 3)) byNext.push_back({c[j].next, j}), byPrev.push_back({c[j].prev, j});
+      std::sort(byNext.begin(), byNext.end());
+      std::sort(byPrev.begin(), byPrev.end());
+    }
+    for (uint32_t j = 0; j < c.size(); ++j) {
+      if (!m.good(c[j].corner / 3)) continue;
+      c[j].out = partner(m, j, c[j].next, true, large);
+      c[j].in = partner(m, j, c[j].prev, false, large);
+    }
+  }
+
+  // The face paired with local corner j's half-edge on edge {v, x} (outgoing: v → x). Half-edges
+  // v → x are corners with next = x, half-edges x → v corners with prev = x.
+  uint32_t partner(const Mikk& m, uint32_t j, uint32_t x, bool outgoing, bool large) {
+    edges.clear();
+    const auto add = [&](uint32_t i, bool out) {
+      edges.push_back({out ? c[i].corner : prevCorner(c[i].corner), i, out});
+    };
+    if (large) {
+      for (auto it = std::lower_bound(byNext.begin(), byNext.end(), std::pair(x, 0u)); it != byNext.end() && it->first == x; ++it)
+        add(it->second, true);
+      for (auto it = std::lower_bound(byPrev.begin(), byPrev.end(), std::pair(x, 0u)); it != byPrev.end() && it->first == x; ++it)
+        add(it->second, false);
+    } else {
+      for (uint32_t i = 0; i < c.size(); ++i) {
+        if (!m.good(c[i].corner / 3)) continue;
+        if (c[i].next == x) add(i, true);
+        if (c[i].prev == x) add(i, false);
+      }
+    }
+    if (edges.size() == 2 && edges[0].outgoing != edges[1].outgoing) // a manifold edge: nearly always
+      return edges[0].local == j && edges[0].outgoing == outgoing ? edges[1].local : edges[0].local;
+    // Otherwise the reference's rule: in half-edge order, each unpaired one takes the first later
+    // unpaired one of the other direction.
+    std::sort(edges.begin(), edges.end(), [](const HalfEdge& a, const HalfEdge& b) { return a.id < b.id; });
+    for (size_t i = 0; i < edges.size(); ++i) {
+      if (edges[i].partner != kNone) continue;
+      for (size_t k = i + 1; k < edges.size(); ++k)
+        if (edges[k].partner == kNone && edges[k].outgoing != edges[i].outgoing) {
+          edges[i].partner = edges[k].local;
+          edges[k].partner = edges[i].local;
+          break;
+        }
+    }
+    for (const HalfEdge& e : edges)
+      if (e.local == j && e.outgoing == outgoing) return e.partner;
+    return kNone;
+  }
+
+  // Step 5 at this vertex: a group grown from `seed` through neighbour edges, faces of the
+  // seed's orientation only. `mark` records membership; with `global` a "group with any" face
+  // seen for the first time takes the group's orientation (flags and group are shared then).
+  template <class Group> void grow(Mikk& m, uint32_t seed, Group&& groupOf, bool global) {
+    const uint8_t orient = m.flags[c[seed].corner / 3] & kOrientPreserving;
+    groupOf(seed) = seed;
+    stack.assign({c[seed].out, c[seed].in});
+    while (!stack.empty()) {
+      const uint32_t j = stack.back();
+      stack.pop_back();
+      if (j == kNone || groupOf(j) != kNone) continue;
+      const uint32_t t = c[j].corner / 3;
+      uint8_t& f = m.flags[t];
+      if (global && (f & kGroupWithAny) && m.group[3 * t] == kNone && m.group[3 * t + 1] == kNone &&
+          m.group[3 * t + 2] == kNone)
+        f = uint8_t((f & ~kOrientPreserving) | orient);
+      if ((f & kOrientPreserving) != orient) continue;
+      groupOf(j) = seed;
+      stack.push_back(c[j].out);
+      stack.push_back(c[j].in);
+    }
+  }
+};
+
 } // namespace
-
-
 
 TangentReport computeMikkTSpaceTangents(Mesh& mesh) {
   std::vector<Vertex>& verts = mesh.vertices;
   std::vector<uint32_t>& idx = mesh.indices;
   const size_t nVertices = verts.size(), nTriangles = idx.size() / 3, nCorners = 3 * nTriangles;
   TangentReport report;
+  Mikk m{verts, idx, weldVertices(verts), usableNormals(mesh)};
 
-  const std::vector<uint32_t> weld = weldVertices(verts);
-  std::vector<uint32_t> cornerWeld(nCorners);
-  parallelFor(nCorners, [&](size_t c) { cornerWeld[c] = weld[idx[c]]; });
-  const std::vector<dvec3> normal = usableNormals(mesh); // by vertex; read at welded indices
-  Faces faces = classifyFaces(verts, cornerWeld, nTriangles);
-  std::vector<uint8_t>& flags = faces.flags;
-  const CornerLists lists = cornersByVertex(cornerWeld, nVertices);
-
-  std::vector<uint32_t> neighbour(nCorners, kNone);
-  parallelFor(nCorners, [&](size_t c) {
-    if (!(flags[c / 3] & kDegenerate)) neighbour[c] = neighbourAcross(uint32_t(c), cornerWeld, lists, flags);
+  m.flags.resize(nTriangles);
+  parallelFor(nTriangles, 4096, [&](size_t t) {
+    m.flags[t] = faceTangent(verts[idx[3 * t]], verts[idx[3 * t + 1]], verts[idx[3 * t + 2]]).flags;
   });
+  for (uint8_t f : m.flags) {
+    report.degenerateTriangles += (f & kDegenerate) != 0;
+    report.zeroUvAreaTriangles += (f & (kDegenerate | kGroupWithAny)) == kGroupWithAny;
+  }
+
+  // Corners by welded vertex: counted and placed in parallel, then each list sorted into corner
+  // order. After placing, start[w] holds w's end; shifting it back gives the starts.
+  m.start.assign(nVertices + 1, 0);
+  parallelFor(nCorners, 8192, [&](size_t c) {
+    std::atomic_ref<uint32_t>(m.start[m.weldOf(uint32_t(c)) + 1]).fetch_add(1, std::memory_order_relaxed);
+  });
+  for (size_t v = 0; v < nVertices; ++v) m.start[v + 1] += m.start[v];
+  m.list.resize(nCorners);
+  parallelFor(nCorners, 8192, [&](size_t c) {
+    m.list[std::atomic_ref<uint32_t>(m.start[m.weldOf(uint32_t(c))]).fetch_add(1, std::memory_order_relaxed)] = uint32_t(c);
+  });
+  for (size_t v = nVertices; v > 0; --v) m.start[v] = m.start[v - 1];
+  m.start[0] = 0;
+  parallelFor(nVertices, 1024, [&](size_t w) { std::sort(&m.list[m.start[w]], &m.list[m.start[w + 1]]); });
 
   // Grouping is independent per welded vertex except through "group with any" faces, whose
-  // orientation the first group to reach them decides. Vertices without such faces are grouped
-  // in parallel; the others afterwards in the reference's order (by seed corner).
-  bool anyGroupWithAny = false;
-  for (uint8_t f : flags) {
-    report.degenerateTriangles += (f & kDegenerate) != 0;
-    if ((f & (kDegenerate | kGroupWithAny)) == kGroupWithAny) ++report.zeroUvAreaTriangles, anyGroupWithAny = true;
+  // orientation the first group to reach them decides. Vertices that touch such faces are
+  // grouped first, all together, in the reference's order (by seed corner); the others each on
+  // their own below.
+  if (report.zeroUvAreaTriangles) {
+    m.group.assign(nCorners, kNone);
+    m.ordered.assign(nVertices, 0);
+    parallelFor(nVertices, 1024, [&](size_t w) {
+      for (uint32_t i = m.start[w]; i < m.start[w + 1]; ++i)
+        if ((m.flags[m.list[i] / 3] & (kDegenerate | kGroupWithAny)) == kGroupWithAny) m.ordered[w] = 1;
+    });
+    Fan fan;
+    for (uint32_t c = 0; c < nCorners; ++c) {
+      const uint32_t w = m.weldOf(c);
+      if (!m.ordered[w] || !m.contributes(c / 3) || m.group[c] != kNone) continue;
+      fan.build(m, w);
+      uint32_t seed = 0;
+      while (fan.c[seed].corner != c) ++seed;
+      fan.grow(m, seed, [&](uint32_t j) -> uint32_t& { return m.group[fan.c[j].corner]; }, true);
+    }
+    // The marks hold each group's seed as an index into the vertex's fan, which is rebuilt in
+    // the same order below.
   }
-  const auto touchesGroupWithAny = [&](size_t w) {
-    for (uint32_t i = lists.start[w]; i < lists.start[w + 1]; ++i)
-      if ((flags[lists.list[i] / 3] & (kDegenerate | kGroupWithAny)) == kGroupWithAny) return true;
-    return false;
+
+  // Vertices no triangle uses still get a well-formed frame.
+  parallelFor(nVertices, 4096, [&](size_t v) { verts[v].tangent = fallbackFrame(m.normal(uint32_t(v))); });
+
+  // Per welded vertex: groups, their frames, and the output. A vertex keeps the frame of its
+  // first corner; corners that need another frame are recorded, and get copies afterwards.
+  struct Split {
+    uint32_t corner;
+    glm::vec4 frame;
   };
-  std::vector<uint32_t> group(nCorners, kNone);
-  const auto seedsGroup = [&](uint32_t c) { return !(flags[c / 3] & (kDegenerate | kGroupWithAny)) && group[c] == kNone; };
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, nVertices, 1024), [&](const tbb::blocked_range<size_t>& r) {
-    Grouping g{cornerWeld, neighbour, flags, group, {}};
+  tbb::enumerable_thread_specific<std::vector<Split>> splits;
+  tbb::enumerable_thread_specific<size_t> fallbacks(0);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, nVertices, 512), [&](const tbb::blocked_range<size_t>& r) {
+    Fan fan;
+    std::vector<std::pair<uint32_t, dvec3>> sums; // (group, sum of contributions)
+    std::vector<glm::vec4> frames;                // per local corner
+    std::vector<std::pair<uint32_t, glm::vec4>> kept; // (vertex, the frame it keeps)
+    std::vector<Split>& mySplits = splits.local();
+    size_t& myFallbacks = fallbacks.local();
     for (size_t w = r.begin(); w != r.end(); ++w) {
-      if (anyGroupWithAny && touchesGroupWithAny(w)) continue;
-      for (uint32_t i = lists.start[w]; i < lists.start[w + 1]; ++i)
-        if (seedsGroup(lists.list[i])) g.grow(lists.list[i]);
+      if (m.start[w] == m.start[w + 1]) continue;
+      fan.build(m, uint32_t(w));
+      const size_t d = fan.c.size();
+      if (!m.ordered.empty() && m.ordered[w]) {
+        for (size_t j = 0; j < d; ++j) fan.c[j].group = m.group[fan.c[j].corner];
+      } else {
+        for (uint32_t j = 0; j < d; ++j)
+          if (m.contributes(fan.c[j].corner / 3) && fan.c[j].group == kNone)
+            fan.grow(m, j, [&](uint32_t k) -> uint32_t& { return fan.c[k].group; }, false);
+      }
+      const dvec3 n = m.normal(uint32_t(w));
+      sums.clear();
+      for (size_t j = 0; j < d; ++j) {
+        const uint32_t g = fan.c[j].group;
+        if (g == kNone) continue;
+        auto slot = std::find_if(sums.begin(), sums.end(), [&](const auto& s) { return s.first == g; });
+        if (slot == sums.end()) slot = sums.insert(sums.end(), {g, dvec3(0)});
+        const uint32_t k = fan.c[j].corner, t = k / 3;
+        if (!m.contributes(t)) continue; // joins the group, adds nothing
+        const FaceTangent f = faceTangent(verts[idx[3 * t]], verts[idx[3 * t + 1]], verts[idx[3 * t + 2]]);
+        const dvec3 p(verts[idx[k]].position);
+        const dvec3 toNext = projectUnit(n, dvec3(verts[idx[nextCorner(k)]].position) - p);
+        const dvec3 toPrev = projectUnit(n, dvec3(verts[idx[prevCorner(k)]].position) - p);
+        slot->second += std::acos(std::clamp(glm::dot(toNext, toPrev), -1.0, 1.0)) * projectUnit(n, dvec3(f.tangent));
+      }
+      frames.assign(d, glm::vec4(0));
+      const glm::vec4* first = nullptr;
+      for (size_t j = 0; j < d; ++j) {
+        const uint32_t g = fan.c[j].group;
+        if (g == kNone) continue;
+        const dvec3 sum = std::find_if(sums.begin(), sums.end(), [&](const auto& s) { return s.first == g; })->second;
+        const double len = glm::length(sum);
+        // The group's orientation is its seed's (a seed never changes orientation).
+        const uint32_t seedTriangle = fan.c[g].corner / 3;
+        if (len > 0 && std::isfinite(len))
+          frames[j] = glm::vec4(glm::vec3(sum / len), (m.flags[seedTriangle] & kOrientPreserving) ? 1.0f : -1.0f);
+        else
+          frames[j] = fallbackFrame(n), ++myFallbacks;
+        if (!first) first = &frames[j];
+      }
+      for (size_t j = 0; j < d; ++j)
+        if (fan.c[j].group == kNone) {
+          if (first) frames[j] = *first;
+          else frames[j] = fallbackFrame(n), ++myFallbacks;
+        }
+      kept.clear();
+      for (size_t j = 0; j < d; ++j) {
+        const uint32_t v = idx[fan.c[j].corner];
+        auto it = std::find_if(kept.begin(), kept.end(), [&](const auto& k) { return k.first == v; });
+        if (it == kept.end()) {
+          kept.push_back({v, frames[j]});
+          verts[v].tangent = frames[j];
+        } else if (it->second != frames[j]) {
+          mySplits.push_back({fan.c[j].corner, frames[j]});
+        }
+      }
     }
   });
-  if (anyGroupWithAny) {
-    std::vector<uint8_t> ordered(nVertices, 0);
-    parallelFor(nVertices, [&](size_t w) { ordered[w] = touchesGroupWithAny(w); });
-    Grouping g{cornerWeld, neighbour, flags, group, {}};
-    for (uint32_t c = 0; c < nCorners; ++c)
-      if (ordered[cornerWeld[c]] && seedsGroup(c)) g.grow(c);
-  }
+  for (size_t f : fallbacks) report.fallbackCorners += f;
 
-  // Each group's frame, per welded vertex; corners outside any group copy the vertex's first.
-  std::vector<glm::vec4> frame(nCorners);
-  const size_t fallbacks = tbb::parallel_reduce(
-      tbb::blocked_range<size_t>(0, nVertices, 1024), size_t(0),
-      [&](const tbb::blocked_range<size_t>& r, size_t count) {
-        std::vector<std::pair<uint32_t, dvec3>> sums; // (seed corner, sum of contributions)
-        for (size_t w = r.begin(); w != r.end(); ++w) {
-          const uint32_t begin = lists.start[w], end = lists.start[w + 1];
-          if (begin == end) continue;
-          const dvec3& n = normal[w];
-          sums.clear();
-          for (uint32_t i = begin; i < end; ++i) {
-            const uint32_t c = lists.list[i], t = c / 3;
-            if (group[c] == kNone) continue;
-            auto slot = std::find_if(sums.begin(), sums.end(), [&](const auto& s) { return s.first == group[c]; });
-            if (slot == sums.end()) slot = sums.insert(sums.end(), {group[c], dvec3(0)});
-            if (flags[t] & kGroupWithAny) continue; // joins the group, adds nothing
-            const dvec3 p(verts[cornerWeld[c]].position);
-            const dvec3 toNext = projectUnit(n, dvec3(verts[cornerWeld[nextCorner(c)]].position) - p);
-            const dvec3 toPrev = projectUnit(n, dvec3(verts[cornerWeld[prevCorner(c)]].position) - p);
-            const double angle = std::acos(std::clamp(glm::dot(toNext, toPrev), -1.0, 1.0));
-            slot->second += angle * projectUnit(n, dvec3(faces.tangent[t]));
-          }
-          glm::vec4 first(0);
-          bool haveFirst = false;
-          for (uint32_t i = begin; i < end; ++i) {
-            const uint32_t c = lists.list[i];
-            if (group[c] == kNone) continue;
-            const dvec3 sum = std::find_if(sums.begin(), sums.end(), [&](const auto& s) { return s.first == group[c]; })->second;
-            const double len = glm::length(sum);
-            if (len > 0 && std::isfinite(len)) {
-              const float w = (flags[group[c] / 3] & kOrientPreserving) ? 1.0f : -1.0f;
-              frame[c] = glm::vec4(glm::vec3(sum / len), w);
-            } else {
-              frame[c] = fallbackFrame(n);
-              ++count;
-            }
-            if (!haveFirst) first = frame[c], haveFirst = true;
-          }
-          for (uint32_t i = begin; i < end; ++i) {
-            const uint32_t c = lists.list[i];
-            if (group[c] != kNone) continue;
-            frame[c] = haveFirst ? first : fallbackFrame(n);
-            count += !haveFirst;
-          }
-        }
-        return count;
-      },
-      [](size_t a, size_t b) { return a + b; });
-  report.fallbackCorners = fallbacks;
-
-  // Vertices whose corners got different frames are split: a vertex keeps the frame of its
-  // first corner, and each further distinct frame gets a copy. Counted, then written.
-  const auto assign = [&](size_t w, uint32_t firstNew, bool write) {
-    struct Out {
-      uint32_t vertex;
-      glm::vec4 frame;
-      uint32_t index;
-    };
-    thread_local std::vector<Out> outs;
-    outs.clear();
-    uint32_t added = 0;
-    for (uint32_t i = lists.start[w]; i < lists.start[w + 1]; ++i) {
-      const uint32_t c = lists.list[i], v = idx[c];
-      const glm::vec4& f = frame[c];
-      uint32_t index = kNone;
-      bool seen = false;
-      for (const Out& o : outs) {
-        if (o.vertex != v) continue;
-        seen = true;
-        if (o.frame == f) {
-          index = o.index;
-          break;
-        }
-      }
-      if (index == kNone) {
-        index = seen ? firstNew + added++ : v;
-        outs.push_back({v, f, index});
-        if (write) {
-          if (seen) verts[index] = verts[v];
-          verts[index].tangent = f;
-        }
-      }
-      if (write) idx[c] = index;
-    }
-    return added;
+  // One copy per (vertex, frame), numbered in the order of their first corners.
+  std::vector<Split> all;
+  for (const auto& s : splits) all.insert(all.end(), s.begin(), s.end());
+  const auto key = [&](const Split& s) {
+    return std::tuple(idx[s.corner], s.frame.x, s.frame.y, s.frame.z, s.frame.w, s.corner);
   };
-  std::vector<uint32_t> firstNew(nVertices + 1, 0);
-  parallelFor(nVertices, [&](size_t w) { firstNew[w + 1] = assign(w, 0, false); });
-  for (size_t w = 0; w < nVertices; ++w) firstNew[w + 1] += firstNew[w];
-  report.verticesAdded = firstNew[nVertices];
-  // Vertices no triangle uses still get a well-formed frame.
-  parallelFor(nVertices, [&](size_t v) { verts[v].tangent = fallbackFrame(normal[v]); });
-  verts.resize(nVertices + report.verticesAdded);
-  parallelFor(nVertices, [&](size_t w) { assign(w, uint32_t(nVertices + firstNew[w]), true); });
+  std::sort(all.begin(), all.end(), [&](const Split& a, const Split& b) { return key(a) < key(b); });
+  std::vector<std::pair<uint32_t, size_t>> firstOfCopy; // (first corner, its position in `all`)
+  for (size_t i = 0; i < all.size(); ++i)
+    if (i == 0 || idx[all[i].corner] != idx[all[i - 1].corner] || all[i].frame != all[i - 1].frame)
+      firstOfCopy.push_back({all[i].corner, i});
+  std::sort(firstOfCopy.begin(), firstOfCopy.end());
+  std::vector<uint32_t> copyIndex(all.size());
+  for (const auto& [corner, i] : firstOfCopy) {
+    Vertex copy = verts[idx[corner]];
+    copy.tangent = all[i].frame;
+    verts.push_back(copy);
+    copyIndex[i] = uint32_t(verts.size() - 1);
+  }
+  for (size_t i = 0; i < all.size(); ++i) {
+    if (!(i == 0 || idx[all[i].corner] != idx[all[i - 1].corner] || all[i].frame != all[i - 1].frame))
+      copyIndex[i] = copyIndex[i - 1];
+  }
+  for (size_t i = 0; i < all.size(); ++i) idx[all[i].corner] = copyIndex[i];
+  report.verticesAdded = verts.size() - nVertices;
   return report;
 }
 

@@ -70,7 +70,6 @@ dvec3 anyPerpendicular(const dvec3& n) {
 std::vector<dvec3> usableNormals(const Mesh& mesh) {
   const auto& verts = mesh.vertices;
   const auto& idx = mesh.indices;
-  std::vector<dvec3> normal(verts.size());
   const auto unit = [&](size_t v) {
     const dvec3 n(verts[v].normal);
     const double len = glm::length(n);
@@ -79,11 +78,13 @@ std::vector<dvec3> usableNormals(const Mesh& mesh) {
   const bool allUsable = tbb::parallel_reduce(
       tbb::blocked_range<size_t>(0, verts.size(), 4096), true,
       [&](const tbb::blocked_range<size_t>& r, bool ok) {
-        for (size_t v = r.begin(); v != r.end(); ++v) ok &= (normal[v] = unit(v)) != dvec3(0);
+        for (size_t v = r.begin(); v != r.end() && ok; ++v) ok = unit(v) != dvec3(0);
         return ok;
       },
       [](bool a, bool b) { return a && b; });
-  if (allUsable) return normal;
+  if (allUsable) return {};
+  std::vector<dvec3> normal(verts.size());
+  for (size_t v = 0; v < verts.size(); ++v) normal[v] = unit(v);
   // Where a vertex's own normal is unusable (zero, NaN), the angle-weighted face normal; a
   // tangent must be ⟂ to something.
   const auto pos = [&](uint32_t v) { return dvec3(verts[v].position); };
@@ -140,6 +141,8 @@ TangentReport computeAverageTangents(Mesh& mesh) {
   auto pos = [&](uint32_t v) { return dvec3(verts[v].position); };
   TangentReport report;
   std::vector<dvec3> normal = usableNormals(mesh);
+  if (normal.empty())
+    for (const Vertex& v : verts) normal.push_back(glm::normalize(dvec3(v.normal)));
 
   // Each corner's contribution: the face's T seen in the vertex's tangent plane, unit length,
   // weighted by the corner angle, and the handedness of the face's (T, B) around that normal.

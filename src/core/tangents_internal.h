@@ -17,7 +17,8 @@ TangentReport computeMikkTSpaceTangents(Mesh& mesh);
 glm::dvec3 anyPerpendicular(const glm::dvec3& n);
 
 // Per vertex, the unit normal used for the frames: the vertex's own, or the angle-weighted face
-// normal where the vertex's is zero or not finite (+Z if that is unusable too).
+// normal where the vertex's is zero or not finite (+Z if that is unusable too). Empty when
+// every vertex's own normal is usable: then it is normalize(vertex.normal).
 std::vector<glm::dvec3> usableNormals(const Mesh& mesh);
 
 } // namespace vkdemo
