@@ -304,20 +304,11 @@ TangentReport computeMikkTSpaceTangents(Mesh& mesh) {
     report.zeroUvAreaTriangles += (f & (kDegenerate | kGroupWithAny)) == kGroupWithAny;
   }
 
-  // Corners by welded vertex: counted and placed in parallel, then each list sorted into corner
-  // order. After placing, start[w] holds w's end; shifting it back gives the starts.
-  m.start.assign(nVertices + 1, 0);
-  parallelFor(nCorners, 8192, [&](size_t c) {
-    std::atomic_ref<uint32_t>(m.start[m.weldOf(uint32_t(c)) + 1]).fetch_add(1, std::memory_order_relaxed);
-  });
-  for (size_t v = 0; v < nVertices; ++v) m.start[v + 1] += m.start[v];
-  m.list.resize(nCorners);
-  parallelFor(nCorners, 8192, [&](size_t c) {
-    m.list[std::atomic_ref<uint32_t>(m.start[m.weldOf(uint32_t(c))]).fetch_add(1, std::memory_order_relaxed)] = uint32_t(c);
-  });
-  for (size_t v = nVertices; v > 0; --v) m.start[v] = m.start[v - 1];
-  m.start[0] = 0;
-  parallelFor(nVertices, 1024, [&](size_t w) { std::sort(&m.list[m.start[w]], &m.list[m.start[w + 1]]); });
+  {
+    CornerLists lists = cornersByKey(nCorners, nVertices, [&](size_t c) { return m.weldOf(uint32_t(c)); });
+    m.start = std::move(lists.start);
+    m.list = std::move(lists.list);
+  }
 
   // Grouping is independent per welded vertex except through "group with any" faces, whose
   // orientation the first group to reach them decides. Vertices that touch such faces are

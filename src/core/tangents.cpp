@@ -1,11 +1,13 @@
 #include "core/tangents.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
 
 #include <tbb/parallel_for.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_reduce.h>
 
 #include "core/tangents_internal.h"
@@ -135,127 +137,144 @@ TangentReport computeTangents(Mesh& mesh, TangentMethod method) {
 TangentReport computeAverageTangents(Mesh& mesh) {
   auto& verts = mesh.vertices;
   auto& idx = mesh.indices;
-  const size_t nFaces = idx.size() / 3;
-  const size_t nCorners = nFaces * 3;
-  auto corner = [&](size_t f, int k) { return idx[f * 3 + size_t(k)]; };
-  auto pos = [&](uint32_t v) { return dvec3(verts[v].position); };
+  const size_t nOriginal = verts.size(), nFaces = idx.size() / 3, nCorners = nFaces * 3;
+  const auto pos = [&](uint32_t v) { return dvec3(verts[v].position); };
+  const auto frameOf = [&](size_t f) { return faceFrame(verts[idx[3 * f]], verts[idx[3 * f + 1]], verts[idx[3 * f + 2]]); };
   TangentReport report;
-  std::vector<dvec3> normal = usableNormals(mesh);
-  if (normal.empty())
-    for (const Vertex& v : verts) normal.push_back(glm::normalize(dvec3(v.normal)));
+  const std::vector<dvec3> normals = usableNormals(mesh);
+  // Copies (appended below) share their original's normal.
+  std::vector<uint32_t> originalOf;
+  const auto normal = [&](uint32_t v) {
+    if (v >= nOriginal) v = originalOf[v - nOriginal];
+    return normals.empty() ? glm::normalize(dvec3(verts[v].normal)) : normals[v];
+  };
 
-  // Each corner's contribution: the face's T seen in the vertex's tangent plane, unit length,
-  // weighted by the corner angle, and the handedness of the face's (T, B) around that normal.
-  std::vector<FaceFrame> faces(nFaces);
-  tbb::parallel_for(size_t(0), nFaces, [&](size_t f) {
-    faces[f] = faceFrame(verts[corner(f, 0)], verts[corner(f, 1)], verts[corner(f, 2)]);
-  });
-  for (const FaceFrame& f : faces)
-    if (!f.valid) ++(f.noUvArea ? report.zeroUvAreaTriangles : report.degenerateTriangles);
-  std::vector<dvec3> cornerT(nCorners, dvec3(0));
-  std::vector<double> cornerW(nCorners, 0);
-  std::vector<int> cornerSign(nCorners, 0); // 0: no contribution
-  tbb::parallel_for(size_t(0), nCorners, [&](size_t c) {
-    const size_t f = c / 3;
-    if (!faces[f].valid) return;
-    const int k = int(c % 3);
-    const uint32_t v = idx[c];
-    const dvec3 n = normal[v];
-    const dvec3 t = projectOut(faces[f].t, n), b = projectOut(faces[f].b, n);
-    const double handed = glm::dot(glm::cross(t, b), n);
-    // A face seen edge-on from this normal has no usable frame here.
-    if (!(std::abs(handed) > 1e-6 * glm::length(t) * glm::length(b))) return;
-    cornerSign[c] = handed > 0 ? 1 : -1;
-    cornerW[c] = cornerAngle(pos(v), pos(corner(f, (k + 1) % 3)), pos(corner(f, (k + 2) % 3)));
-    cornerT[c] = cornerW[c] * glm::normalize(t);
-  });
+  const auto counts = tbb::parallel_reduce(
+      tbb::blocked_range<size_t>(0, nFaces, 4096), std::pair<size_t, size_t>(0, 0),
+      [&](const tbb::blocked_range<size_t>& r, std::pair<size_t, size_t> n) {
+        for (size_t f = r.begin(); f != r.end(); ++f) {
+          const FaceFrame frame = frameOf(f);
+          if (!frame.valid) ++(frame.noUvArea ? n.first : n.second);
+        }
+        return n;
+      },
+      [](auto a, auto b) { return std::pair(a.first + b.first, a.second + b.second); });
+  report.zeroUvAreaTriangles = counts.first;
+  report.degenerateTriangles = counts.second;
 
-  // Mirrored UVs: opposite-handed faces must not be averaged, so a vertex used by both gets a
-  // copy; the sign with the larger total corner angle keeps the original (ties: +1).
-  const size_t nOriginal = verts.size();
-  std::vector<double> weightOf[2] = {std::vector<double>(nOriginal, 0), std::vector<double>(nOriginal, 0)};
-  std::vector<int> countOf[2] = {std::vector<int>(nOriginal, 0), std::vector<int>(nOriginal, 0)};
-  for (size_t c = 0; c < nCorners; ++c) {
-    if (!cornerSign[c]) continue;
-    const int s = cornerSign[c] > 0 ? 1 : 0;
-    weightOf[s][idx[c]] += cornerW[c];
-    ++countOf[s][idx[c]];
-  }
-  std::vector<int> sign(nOriginal, 0); // handedness of each vertex's group; 0: no contribution
-  std::vector<uint32_t> copyOf(nOriginal, kNone);
-  for (size_t v = 0; v < nOriginal; ++v) {
-    if (countOf[1][v] && countOf[0][v]) {
-      sign[v] = weightOf[1][v] >= weightOf[0][v] ? 1 : -1;
-      copyOf[v] = uint32_t(verts.size());
-      ++report.verticesAdded;
-      verts.push_back(verts[v]);
-      normal.push_back(normal[v]);
-      sign.push_back(-sign[v]);
-    } else {
-      sign[v] = countOf[1][v] ? 1 : countOf[0][v] ? -1 : 0;
+  // Per vertex, from its own corners: each corner's face T seen in the vertex's tangent plane,
+  // unit, weighted by the corner angle, summed apart by the handedness of the face's (T, B)
+  // around that normal. Mirrored UVs: opposite-handed faces must not be averaged, so a vertex
+  // used by both gets a copy; the sign with the larger total corner angle keeps the original
+  // (ties: +1). Every contribution to a frame has one handedness, so its sign is
+  // m = sign det(T' B' N) with B' = m·(N × T').
+  const CornerLists lists = cornersByKey(nCorners, nOriginal, [&](size_t c) { return idx[c]; });
+  struct Split {
+    uint32_t vertex;
+    glm::vec4 copyFrame; // w = 0: no frame of its own
+  };
+  tbb::enumerable_thread_specific<std::vector<Split>> splitsTls;
+  tbb::enumerable_thread_specific<std::vector<std::pair<uint32_t, uint32_t>>> movedTls; // (vertex, corner)
+  tbb::enumerable_thread_specific<std::vector<uint32_t>> unresolvedTls;
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, nOriginal, 1024), [&](const tbb::blocked_range<size_t>& r) {
+    auto& splits = splitsTls.local();
+    auto& moved = movedTls.local();
+    auto& unresolved = unresolvedTls.local();
+    std::vector<int8_t> cornerSign;
+    for (size_t vi = r.begin(); vi != r.end(); ++vi) {
+      const uint32_t v = uint32_t(vi), begin = lists.start[v], end = lists.start[v + 1];
+      const dvec3 n = normal(v);
+      dvec3 sum[2] = {dvec3(0), dvec3(0)};
+      double weight[2] = {0, 0};
+      int count[2] = {0, 0};
+      cornerSign.assign(end - begin, 0);
+      for (uint32_t i = begin; i < end; ++i) {
+        const uint32_t c = lists.list[i];
+        const FaceFrame frame = frameOf(c / 3);
+        if (!frame.valid) continue;
+        const dvec3 t = projectOut(frame.t, n), b = projectOut(frame.b, n);
+        const double handed = glm::dot(glm::cross(t, b), n);
+        // A face seen edge-on from this normal has no usable frame here.
+        if (!(std::abs(handed) > 1e-6 * glm::length(t) * glm::length(b))) continue;
+        const int s = handed > 0 ? 1 : 0;
+        const double w = cornerAngle(pos(v), pos(idx[c / 3 * 3 + (c + 1) % 3]), pos(idx[c / 3 * 3 + (c + 2) % 3]));
+        sum[s] += w * glm::normalize(t);
+        weight[s] += w;
+        ++count[s];
+        cornerSign[i - begin] = int8_t(s ? 1 : -1);
+      }
+      const int keep = count[1] && count[0] ? (weight[1] >= weight[0] ? 1 : 0) : count[1] ? 1 : 0;
+      // Contributions that cancel out (e.g. a cone tip) leave no direction worth keeping.
+      const auto frameFrom = [&](int s) {
+        const dvec3 t = projectOut(sum[s], n);
+        const double len = glm::length(t);
+        return len > 1e-6 * weight[s] ? glm::vec4(glm::vec3(t / len), s ? 1.0f : -1.0f) : glm::vec4(0);
+      };
+      verts[v].tangent = frameFrom(keep);
+      if (verts[v].tangent.w == 0) unresolved.push_back(v);
+      if (count[1] && count[0]) {
+        splits.push_back({v, frameFrom(1 - keep)});
+        for (uint32_t i = begin; i < end; ++i)
+          if (cornerSign[i - begin] == (keep ? -1 : 1)) moved.push_back({v, lists.list[i]});
+      }
     }
-  }
-  for (size_t c = 0; c < nCorners; ++c)
-    if (cornerSign[c] && cornerSign[c] != sign[idx[c]]) idx[c] = copyOf[idx[c]];
+  });
 
-  // Combine per vertex and orthonormalise against N. Every contribution in a group has the same
-  // handedness, so the group's sign is m = sign det(T' B' N) with B' = m·(N × T').
-  const size_t nVerts = verts.size();
-  std::vector<dvec3> sumT(nVerts, dvec3(0));
-  std::vector<double> sumW(nVerts, 0);
-  for (size_t c = 0; c < nCorners; ++c) {
-    if (!cornerSign[c]) continue;
-    sumT[idx[c]] += cornerT[c];
-    sumW[idx[c]] += cornerW[c];
+  // Copies in vertex order, so the output does not depend on the threads.
+  std::vector<Split> splits;
+  for (const auto& s : splitsTls) splits.insert(splits.end(), s.begin(), s.end());
+  std::sort(splits.begin(), splits.end(), [](const Split& a, const Split& b) { return a.vertex < b.vertex; });
+  std::vector<uint32_t> unresolved;
+  for (const auto& u : unresolvedTls) unresolved.insert(unresolved.end(), u.begin(), u.end());
+  for (const Split& s : splits) {
+    Vertex copy = verts[s.vertex];
+    copy.tangent = s.copyFrame;
+    if (s.copyFrame.w == 0) unresolved.push_back(uint32_t(verts.size()));
+    verts.push_back(copy);
+    originalOf.push_back(s.vertex);
   }
-  std::vector<dvec3> tangent(nVerts, dvec3(0));
-  std::vector<char> resolved(nVerts, 0);
-  for (size_t v = 0; v < nVerts; ++v) {
-    const dvec3 t = projectOut(sumT[v], normal[v]);
-    const double len = glm::length(t);
-    // Contributions that cancel out (e.g. a cone tip) leave no direction worth keeping.
-    if (len > 1e-6 * sumW[v]) {
-      tangent[v] = t / len;
-      resolved[v] = 1;
+  report.verticesAdded = splits.size();
+  for (const auto& m : movedTls)
+    for (const auto& [v, c] : m) {
+      const auto it = std::lower_bound(splits.begin(), splits.end(), v, [](const Split& s, uint32_t x) { return s.vertex < x; });
+      idx[c] = uint32_t(nOriginal + size_t(it - splits.begin()));
     }
-  }
+  if (unresolved.empty()) return report;
 
   // Vertices with no valid face borrow from resolved neighbours, spreading ring by ring so a
   // whole degenerate patch follows the frames around it.
+  const size_t nVerts = verts.size();
+  std::vector<char> resolved(nVerts, 1);
+  for (uint32_t v : unresolved) resolved[v] = 0;
   for (bool progress = true; progress;) {
     progress = false;
     std::vector<dvec3> borrowed(nVerts, dvec3(0));
-    std::vector<int> borrowedSign(nVerts, 0);
+    std::vector<float> borrowedSign(nVerts, 0);
     for (size_t f = 0; f < nFaces; ++f)
       for (int k = 0; k < 3; ++k) {
-        const uint32_t v = corner(f, k);
+        const uint32_t v = idx[3 * f + k];
         if (resolved[v]) continue;
         for (int j = 1; j < 3; ++j) {
-          const uint32_t u = corner(f, (k + j) % 3);
+          const uint32_t u = idx[3 * f + (k + j) % 3];
           if (!resolved[u]) continue;
-          borrowed[v] += tangent[u];
-          borrowedSign[v] += sign[u];
+          borrowed[v] += dvec3(glm::vec3(verts[u].tangent));
+          borrowedSign[v] += verts[u].tangent.w;
         }
       }
-    for (size_t v = 0; v < nVerts; ++v) {
-      if (resolved[v]) continue;
-      const dvec3 t = projectOut(borrowed[v], normal[v]);
+    std::vector<uint32_t> now;
+    for (uint32_t v : unresolved) {
+      const dvec3 t = projectOut(borrowed[v], normal(v));
       const double len = glm::length(t);
       if (!(len > 1e-6)) continue;
-      tangent[v] = t / len;
-      sign[v] = borrowedSign[v] >= 0 ? 1 : -1;
-      resolved[v] = 1;
+      verts[v].tangent = glm::vec4(glm::vec3(t / len), borrowedSign[v] >= 0 ? 1.0f : -1.0f);
+      now.push_back(v);
       progress = true;
     }
+    // All of a ring at once: this ring's frames come from the previous rings only.
+    for (uint32_t v : now) resolved[v] = 1;
   }
-
-  for (size_t v = 0; v < nVerts; ++v) {
-    if (!resolved[v]) {
-      tangent[v] = anyPerpendicular(normal[v]);
-      sign[v] = 1;
-    }
-    verts[v].tangent = glm::vec4(glm::vec3(tangent[v]), sign[v] < 0 ? -1.0f : 1.0f);
-  }
+  for (uint32_t v : unresolved)
+    if (!resolved[v]) verts[v].tangent = glm::vec4(glm::vec3(anyPerpendicular(normal(v))), 1.0f);
   for (size_t c = 0; c < nCorners; ++c) report.fallbackCorners += !resolved[idx[c]];
   return report;
 }
