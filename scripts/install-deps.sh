@@ -6,5 +6,5 @@ apt-get update
 apt-get install -y --no-install-recommends \
   ca-certificates cmake g++ make pkg-config \
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslang-tools spirv-tools \
-  libglm-dev libopenimageio-dev libcli11-dev libtbb-dev libgtest-dev \
+  libglm-dev libopenimageio-dev libcli11-dev libtbb-dev libgtest-dev libtinygltf-dev \
   fonts-dejavu-core

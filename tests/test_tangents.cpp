@@ -338,3 +338,49 @@ TEST_P(TangentMethods, ZeroNormalsAndDegenerateTrianglesNeverNaN) {
   computeTangents(empty, GetParam());
   EXPECT_TRUE(empty.vertices.empty());
 }
+
+// Per vertex, the faces' T are weighted by their corner angles: a 30° and a 120° corner with
+// different uv maps give normalize(α₁T̂₁ + α₂T̂₂), not the plain mean. Flat, so both methods
+// must agree with it exactly.
+TEST_P(TangentMethods, FacesAreWeightedByCornerAngle) {
+  const glm::vec3 n(0, 0, 1);
+  const float a1 = glm::radians(30.0f), a2 = glm::radians(150.0f);
+  const glm::vec3 c(0), p1(1, 0, 0), p2(std::cos(a1), std::sin(a1), 0), p3(std::cos(a2), std::sin(a2), 0);
+  // Shared vertices, so the uv map is continuous but bends at p2: each face has its own T.
+  const glm::vec2 uc(0.5f, 0.5f), u1(0.9f, 0.5f), u2(0.9f, 0.1f), u3(0.1f, 0.45f); // faces 24° apart
+  Mesh m;
+  m.vertices = {{c, n, uc, {}}, {p1, n, u1, {}}, {p2, n, u2, {}}, {p3, n, u3, {}}};
+  m.indices = {0, 1, 2, 0, 2, 3};
+  // T of a face = ∂p/∂s: the first column of (q1 q2)·[[Δs1 Δs2] [Δt1 Δt2]]⁻¹.
+  const auto faceT = [](glm::vec3 p0, glm::vec3 pa, glm::vec3 pb, glm::vec2 t0, glm::vec2 ta, glm::vec2 tb) {
+    const glm::mat2 inv = glm::inverse(glm::mat2(ta - t0, tb - t0));
+    return glm::normalize(inv[0][0] * (pa - p0) + inv[0][1] * (pb - p0));
+  };
+  const glm::vec3 t1 = faceT(c, p1, p2, uc, u1, u2), t2 = faceT(c, p2, p3, uc, u2, u3);
+  ASSERT_GT(angle(t1, t2), glm::radians(10.0f)) << "the two faces must disagree for the test to mean anything";
+  const glm::vec3 want = glm::normalize(a1 * t1 + (a2 - a1) * t2);
+  computeTangents(m, GetParam());
+  expectVec(T(m.vertices[0]), want, frameTolerance(GetParam()), "T' at the shared corner");
+  ASSERT_GT(glm::length(want - glm::normalize(t1 + t2)), 10 * frameTolerance(GetParam())) << "weights must matter here";
+}
+
+// Average: where mirrored faces meet, the side with the larger total corner angle keeps the
+// vertex and the other gets the copy, whatever the triangle order. Four quarter fans around a
+// centre, three of one handedness (270°) and one of the other (90°), that one listed first.
+TEST(Tangents, AverageHeavierHandednessKeepsTheVertex) {
+  const glm::vec3 n(0, 0, 1);
+  Mesh m;
+  // uv ≈ (x, y): t grows along +y, so "up the image" is −y and m = −1; the quarter from
+  // (0,−1) to (1,0) is folded back over its neighbour, so it alone has m = +1.
+  m.vertices = {{{0, 0, 0}, n, {0, 0}, {}}, {{1, 0, 0}, n, {1, 0.3f}, {}}, {{0, 1, 0}, n, {0, 1}, {}},
+                {{-1, 0, 0}, n, {-1, 0}, {}}, {{0, -1, 0}, n, {-1, -0.2f}, {}}};
+  m.indices = {0, 4, 1, 0, 1, 2, 0, 2, 3, 0, 3, 4};
+  const TangentReport report = computeTangents(m, TangentMethod::Average);
+  expectWellFormed(m);
+  // The centre and both ends of the fold: copies in vertex order, the centre's first.
+  ASSERT_EQ(report.verticesAdded, 3u);
+  EXPECT_EQ(m.vertices[0].tangent.w, -1.0f) << "the 270° side keeps the original";
+  EXPECT_EQ(m.indices[0], 5u) << "the 90° face's corner moves to the copy";
+  EXPECT_EQ(m.vertices[5].tangent.w, 1.0f);
+  for (size_t c : {3u, 6u, 9u}) EXPECT_EQ(m.indices[c], 0u);
+}

@@ -3,6 +3,7 @@
 #include "cli/commands.h"
 #include "cli/normals_command.h"
 #include "cli/session.h"
+#include "core/tangents.h"
 #include "core/test_fields.h"
 #include "gpu/normalmap_pass.h"
 #include "shared.h"
@@ -12,10 +13,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <cmath>
 #include <memory>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 #include <unistd.h>
+
+#include <tbb/task_arena.h>
 
 namespace vkdemo {
 namespace {
@@ -211,6 +216,125 @@ void benchNormals(const BenchNormalsOptions& o) {
   std::filesystem::remove_all(dir);
 }
 
+struct BenchTangentsOptions {
+  int segments = 1000, rings = 500;
+  int reps = 5;
+  bool blender = true;
+};
+
+// A UV sphere laid out as Blender's primitive_uv_sphere_add() makes it, triangulated: quads
+// between rings split in two, a triangle fan at each pole whose pole corners each have their
+// own u. segments × rings = 1000 × 500 gives 998,000 triangles.
+Mesh makeUvSphere(int segments, int rings) {
+  Mesh m;
+  const auto add = [&](double theta, double phi, glm::vec2 uv) {
+    const glm::vec3 p(float(std::sin(theta) * std::cos(phi)), float(std::cos(theta)), float(std::sin(theta) * std::sin(phi)));
+    m.vertices.push_back({p, p, uv, glm::vec4(0)});
+  };
+  for (int j = 1; j < rings; ++j)
+    for (int i = 0; i <= segments; ++i)
+      add(std::numbers::pi * j / rings, 2 * std::numbers::pi * i / segments, {float(i) / segments, float(j) / rings});
+  const uint32_t poles = uint32_t(m.vertices.size());
+  for (int i = 0; i < segments; ++i) {
+    add(0, 0, {(i + 0.5f) / segments, 0.0f});
+    add(std::numbers::pi, 0, {(i + 0.5f) / segments, 1.0f});
+  }
+  const auto at = [&](int i, int j) { return uint32_t((j - 1) * (segments + 1) + i); };
+  for (int i = 0; i < segments; ++i) {
+    // Counter-clockwise seen from outside: t grows southward, u eastward (toward +phi).
+    m.indices.insert(m.indices.end(), {poles + 2 * uint32_t(i), at(i + 1, 1), at(i, 1)});
+    m.indices.insert(m.indices.end(), {poles + 2 * uint32_t(i) + 1, at(i, rings - 1), at(i + 1, rings - 1)});
+    for (int j = 1; j + 1 < rings; ++j)
+      m.indices.insert(m.indices.end(), {at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+  }
+  return m;
+}
+
+// Blender's own MikkTSpace (Mesh.calc_tangents(), in-process) on the same sphere, built from
+// arrays so that making it takes seconds, not minutes: the median of 3, in ms, or a negative
+// number without a `blender` on the PATH.
+double blenderTangentsMs(int segments, int rings, const std::filesystem::path& dir) {
+  static const char* const kScript = R"py(import time, bpy, numpy as np
+theta = np.pi * np.arange(1, R) / R
+phi = 2 * np.pi * np.arange(S) / S
+ring = np.stack([np.outer(np.sin(theta), np.cos(phi)), np.outer(np.cos(theta), np.ones(S)),
+                 np.outer(np.sin(theta), np.sin(phi))], -1).reshape(-1, 3)
+co = np.vstack([ring, [[0, 1, 0], [0, -1, 0]]]).astype(np.float32)
+north, south = len(ring), len(ring) + 1
+def at(i, j): return (j - 1) * S + i % S
+tri, uv = [], []
+for i in range(S):
+    tri.append((north, at(i + 1, 1), at(i, 1))); uv.append(((i + .5) / S, 0, (i + 1) / S, 1 / R, i / S, 1 / R))
+    tri.append((south, at(i, R - 1), at(i + 1, R - 1))); uv.append(((i + .5) / S, 1, i / S, (R - 1) / R, (i + 1) / S, (R - 1) / R))
+i = np.arange(S)[:, None]; j = np.arange(1, R - 1)[None, :]
+I = np.broadcast_to(i, (S, R - 2)).ravel(); J = np.broadcast_to(j, (S, R - 2)).ravel()
+a, b, c, d = (J - 1) * S + I, (J - 1) * S + (I + 1) % S, J * S + (I + 1) % S, J * S + I
+quads = np.stack([a, b, c, a, c, d], -1).reshape(-1, 3)
+u0, u1, t0, t1 = I / S, (I + 1) / S, J / R, (J + 1) / R
+quv = np.stack([u0, t0, u1, t0, u1, t1, u0, t0, u1, t1, u0, t1], -1).reshape(-1, 6)
+tris = np.vstack([np.array(tri), quads]).astype(np.int32)
+uvs = np.vstack([np.array(uv), quv]).reshape(-1, 2)
+uvs[:, 1] = 1 - uvs[:, 1]  # Blender's v grows up the image
+me = bpy.data.meshes.new("sphere")
+me.vertices.add(len(co)); me.vertices.foreach_set("co", co.ravel())
+me.loops.add(tris.size); me.loops.foreach_set("vertex_index", tris.ravel())
+me.polygons.add(len(tris)); me.polygons.foreach_set("loop_start", np.arange(0, tris.size, 3, dtype=np.int32))
+me.polygons.foreach_set("loop_total", np.full(len(tris), 3, dtype=np.int32))
+me.polygons.foreach_set("use_smooth", np.ones(len(tris), dtype=bool))
+me.update(calc_edges=True)
+layer = me.uv_layers.new(name="UVMap"); layer.data.foreach_set("uv", uvs.astype(np.float32).ravel())
+times = []
+for k in range(3):
+    t = time.perf_counter(); me.calc_tangents(); times.append(time.perf_counter() - t); me.free_tangents()
+print("BLENDER_TANGENTS_MS %.1f %d" % (sorted(times)[1] * 1e3, len(me.polygons)), [round(x * 1e3) for x in times])
+)py";
+  const std::string script = (dir / "blender_tangents.py").string();
+  FILE* f = std::fopen(script.c_str(), "w");
+  if (!f) return -1;
+  std::fprintf(f, "S, R = %d, %d\n", segments, rings);
+  std::fputs(kScript, f);
+  std::fclose(f);
+  const std::string command = "blender -b --factory-startup --python " + script + " 2>/dev/null";
+  FILE* p = popen(command.c_str(), "r");
+  if (!p) return -1;
+  double ms = -1;
+  char line[256];
+  while (std::fgets(line, sizeof line, p)) {
+    double value;
+    if (std::sscanf(line, "BLENDER_TANGENTS_MS %lf", &value) == 1) ms = value;
+  }
+  pclose(p);
+  return ms;
+}
+
+void benchTangents(const BenchTangentsOptions& o) {
+  const Mesh sphere = makeUvSphere(o.segments, o.rings);
+  std::printf("tangents on a %dx%d UV sphere: %zu triangles, %zu vertices, median of %d, %d threads (TBB)\n",
+              o.segments, o.rings, sphere.indices.size() / 3, sphere.vertices.size(), o.reps,
+              tbb::this_task_arena::max_concurrency());
+  for (TangentMethod method : {TangentMethod::MikkTSpace, TangentMethod::Average}) {
+    std::vector<double> ms;
+    TangentReport report;
+    for (int i = 0; i < o.reps; ++i) {
+      Mesh m = sphere;
+      const auto t0 = std::chrono::steady_clock::now();
+      report = computeTangents(m, method);
+      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    }
+    std::printf("  %-10s %8.1f ms  (%zu vertices split, %zu degenerate, %zu without uv area)\n", toString(method),
+                median(ms), report.verticesAdded, report.degenerateTriangles, report.zeroUvAreaTriangles);
+  }
+  if (!o.blender) return;
+  auto dir = std::filesystem::temp_directory_path() / ("vkdemo-bench-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const double blender = blenderTangentsMs(o.segments, o.rings, dir);
+  std::filesystem::remove_all(dir);
+  if (blender >= 0)
+    std::printf("  Blender 3.4 Mesh.calc_tangents() on the same sphere: %.1f ms\n", blender);
+  else
+    std::printf("  Blender comparison skipped: no `blender` on the PATH (apt-get install blender)\n");
+}
+
 } // namespace
 
 Runner addBenchCommand(CLI::App& app) {
@@ -226,9 +350,17 @@ Runner addBenchCommand(CLI::App& app) {
   normals->add_flag("!--no-end-to-end", n->endToEnd, "Skip the PNG-to-PNG comparison with OpenCV");
   normals->add_flag("!--no-cpu", n->cpu, "Skip the --cpu reference column (prints 0)");
   addDeviceOptions(*normals, n->device);
+  auto t = std::make_shared<BenchTangentsOptions>();
+  CLI::App* tangents = bench->add_subcommand("tangents", "Both tangent methods on a UV sphere of about a million "
+                                                         "triangles; Blender's MikkTSpace beside them if installed");
+  tangents->add_option("--segments", t->segments, "Segments around the sphere")->check(CLI::Range(3, 4000));
+  tangents->add_option("--rings", t->rings, "Rings from pole to pole")->check(CLI::Range(3, 4000));
+  tangents->add_option("--reps", t->reps, "Repetitions (median reported)")->check(CLI::Range(1, 100));
+  tangents->add_flag("!--no-blender", t->blender, "Skip the Blender comparison");
   Runner render = addBenchRenderCommand(*bench);
-  return [n, normals, render] {
+  return [n, normals, t, tangents, render] {
     if (normals->parsed()) benchNormals(*n);
+    if (tangents->parsed()) benchTangents(*t);
     render();
   };
 }
