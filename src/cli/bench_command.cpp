@@ -18,6 +18,7 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <tbb/task_arena.h>
@@ -307,22 +308,34 @@ print("BLENDER_TANGENTS_MS %.1f %d" % (sorted(times)[1] * 1e3, len(me.polygons))
   return ms;
 }
 
+// User + system time of the whole process (all threads): on a shared machine it moves less
+// with the neighbours' load than wall time does.
+double processCpuMs() {
+  rusage u;
+  getrusage(RUSAGE_SELF, &u);
+  return (u.ru_utime.tv_sec + u.ru_stime.tv_sec) * 1e3 + (u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-3;
+}
+
 void benchTangents(const BenchTangentsOptions& o) {
   const Mesh sphere = makeUvSphere(o.segments, o.rings);
   std::printf("tangents on a %dx%d UV sphere: %zu triangles, %zu vertices, median of %d, %d threads (TBB)\n",
               o.segments, o.rings, sphere.indices.size() / 3, sphere.vertices.size(), o.reps,
               tbb::this_task_arena::max_concurrency());
   for (TangentMethod method : {TangentMethod::MikkTSpace, TangentMethod::Average}) {
-    std::vector<double> ms;
+    std::vector<double> ms, cpuMs;
     TangentReport report;
     for (int i = 0; i < o.reps; ++i) {
       Mesh m = sphere;
+      const double cpu0 = processCpuMs();
       const auto t0 = std::chrono::steady_clock::now();
       report = computeTangents(m, method);
       ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      cpuMs.push_back(processCpuMs() - cpu0);
     }
-    std::printf("  %-10s %8.1f ms  (%zu vertices split, %zu degenerate, %zu without uv area)\n", toString(method),
-                median(ms), report.verticesAdded, report.degenerateTriangles, report.zeroUvAreaTriangles);
+    std::printf("  %-10s %8.1f ms wall (best %.1f), %.1f ms CPU  (%zu vertices split, %zu degenerate, %zu without uv "
+                "area)\n",
+                toString(method), median(ms), *std::min_element(ms.begin(), ms.end()), median(cpuMs),
+                report.verticesAdded, report.degenerateTriangles, report.zeroUvAreaTriangles);
   }
   if (!o.blender) return;
   auto dir = std::filesystem::temp_directory_path() / ("vkdemo-bench-" + std::to_string(::getpid()));

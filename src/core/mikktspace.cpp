@@ -102,6 +102,9 @@ std::vector<uint32_t> weldVertices(const std::vector<Vertex>& verts) {
       h = mix(h, f);
     return size_t(h) & mask;
   };
+  // weld[v] first holds the slot v's class went to; once every vertex is in, the slot holds
+  // the class's smallest index.
+  std::vector<uint32_t> weld(verts.size());
   parallelFor(verts.size(), 4096, [&](size_t i) {
     const uint32_t v = uint32_t(i);
     for (size_t h = hashOf(v);; h = (h + 1) & mask) {
@@ -109,21 +112,14 @@ std::vector<uint32_t> weldVertices(const std::vector<Vertex>& verts) {
       uint32_t held = slot.load(std::memory_order_acquire);
       while (held == kNone && !slot.compare_exchange_weak(held, v, std::memory_order_acq_rel)) {
       }
-      if (held == kNone) return; // inserted
-      if (!sameWeldData(verts[held], verts[v])) continue;
-      while (v < held && !slot.compare_exchange_weak(held, v, std::memory_order_acq_rel)) {
+      if (held != kNone && !sameWeldData(verts[held], verts[v])) continue;
+      while (held != kNone && v < held && !slot.compare_exchange_weak(held, v, std::memory_order_acq_rel)) {
       }
+      weld[v] = uint32_t(h);
       return;
     }
   });
-  std::vector<uint32_t> weld(verts.size());
-  parallelFor(verts.size(), 4096, [&](size_t v) {
-    for (size_t h = hashOf(uint32_t(v));; h = (h + 1) & mask)
-      if (sameWeldData(verts[table[h]], verts[v])) {
-        weld[v] = table[h];
-        return;
-      }
-  });
+  parallelFor(verts.size(), 4096, [&](size_t v) { weld[v] = table[weld[v]]; });
   return weld;
 }
 
@@ -188,6 +184,7 @@ struct Mikk {
 struct Fan {
   struct Corner {
     uint32_t corner, next, prev; // the corner, and the welded vertices after and before it
+    bool good;                   // its face is not degenerate
     uint32_t out = kNone, in = kNone; // local index of the face across (v → next), (prev → v)
     uint32_t group = kNone;           // local index of the group's seed (or global seed corner)
   };
@@ -205,7 +202,7 @@ struct Fan {
     c.clear();
     for (uint32_t i = m.start[w]; i < m.start[w + 1]; ++i) {
       const uint32_t k = m.list[i];
-      c.push_back({k, m.weldOf(nextCorner(k)), m.weldOf(prevCorner(k))});
+      c.push_back({k, m.weldOf(nextCorner(k)), m.weldOf(prevCorner(k)), m.good(k / 3)});
     }
     // Small fans are searched directly; large ones (a disc's centre) through sorted lists.
     const bool large = c.size() > 32;
@@ -213,20 +210,31 @@ struct Fan {
       byNext.clear();
       byPrev.clear();
       for (uint32_t j = 0; j < c.size(); ++j)
-        if (m.good(c[j].corner / 3)) byNext.push_back({c[j].next, j}), byPrev.push_back({c[j].prev, j});
+        if (c[j].good) byNext.push_back({c[j].next, j}), byPrev.push_back({c[j].prev, j});
       std::sort(byNext.begin(), byNext.end());
       std::sort(byPrev.begin(), byPrev.end());
     }
     for (uint32_t j = 0; j < c.size(); ++j) {
-      if (!m.good(c[j].corner / 3)) continue;
-      c[j].out = partner(m, j, c[j].next, true, large);
-      c[j].in = partner(m, j, c[j].prev, false, large);
+      if (!c[j].good) continue;
+      c[j].out = partner(j, c[j].next, true, large);
+      c[j].in = partner(j, c[j].prev, false, large);
     }
   }
 
   // The face paired with local corner j's half-edge on edge {v, x} (outgoing: v → x). Half-edges
   // v → x are corners with next = x, half-edges x → v corners with prev = x.
-  uint32_t partner(const Mikk& m, uint32_t j, uint32_t x, bool outgoing, bool large) {
+  uint32_t partner(uint32_t j, uint32_t x, bool outgoing, bool large) {
+    if (!large) {
+      // A manifold edge, nearly always: one half-edge each way.
+      uint32_t same = 0, other = 0, found = kNone;
+      for (uint32_t i = 0; i < c.size(); ++i) {
+        if (!c[i].good) continue;
+        if ((outgoing ? c[i].next : c[i].prev) == x) ++same;
+        if ((outgoing ? c[i].prev : c[i].next) == x) ++other, found = i;
+      }
+      if (same == 1 && other == 1) return found;
+      if (other == 0) return kNone;
+    }
     edges.clear();
     const auto add = [&](uint32_t i, bool out) {
       edges.push_back({out ? c[i].corner : prevCorner(c[i].corner), i, out});
@@ -238,13 +246,11 @@ struct Fan {
         add(it->second, false);
     } else {
       for (uint32_t i = 0; i < c.size(); ++i) {
-        if (!m.good(c[i].corner / 3)) continue;
+        if (!c[i].good) continue;
         if (c[i].next == x) add(i, true);
         if (c[i].prev == x) add(i, false);
       }
     }
-    if (edges.size() == 2 && edges[0].outgoing != edges[1].outgoing) // a manifold edge: nearly always
-      return edges[0].local == j && edges[0].outgoing == outgoing ? edges[1].local : edges[0].local;
     // Otherwise the reference's rule: in half-edge order, each unpaired one takes the first later
     // unpaired one of the other direction.
     std::sort(edges.begin(), edges.end(), [](const HalfEdge& a, const HalfEdge& b) { return a.id < b.id; });
@@ -334,8 +340,8 @@ TangentReport computeMikkTSpaceTangents(Mesh& mesh) {
     // the same order below.
   }
 
-  // Vertices no triangle uses still get a well-formed frame.
-  parallelFor(nVertices, 4096, [&](size_t v) { verts[v].tangent = fallbackFrame(m.normal(uint32_t(v))); });
+  // w = 0 marks vertices no triangle uses: they get a well-formed frame at the end.
+  parallelFor(nVertices, 8192, [&](size_t v) { verts[v].tangent.w = 0; });
 
   // Per welded vertex: groups, their frames, and the output. A vertex keeps the frame of its
   // first corner; corners that need another frame are recorded, and get copies afterwards.
@@ -412,6 +418,9 @@ TangentReport computeMikkTSpaceTangents(Mesh& mesh) {
     }
   });
   for (size_t f : fallbacks) report.fallbackCorners += f;
+  parallelFor(nVertices, 8192, [&](size_t v) {
+    if (verts[v].tangent.w == 0) verts[v].tangent = fallbackFrame(m.normal(uint32_t(v)));
+  });
 
   // One copy per (vertex, frame), numbered in the order of their first corners.
   std::vector<Split> all;

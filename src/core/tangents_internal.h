@@ -1,14 +1,10 @@
 // Shared by the two tangent methods (tangents.cpp, mikktspace.cpp); not part of the API.
 #pragma once
 
-#include <algorithm>
-#include <atomic>
 #include <cstdint>
 #include <vector>
 
 #include <glm/glm.hpp>
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include "core/tangents.h"
 
@@ -27,7 +23,8 @@ glm::dvec3 anyPerpendicular(const glm::dvec3& n);
 std::vector<glm::dvec3> usableNormals(const Mesh& mesh);
 
 // Corners grouped by a vertex key, each group in corner order: group k is
-// list[start[k] .. start[k + 1]). Counted and placed in parallel, then each group sorted.
+// list[start[k] .. start[k + 1]). Counted and placed in one sequential pass each, which keeps
+// every group in corner order without sorting (and beats atomic counters on two cores).
 struct CornerLists {
   std::vector<uint32_t> start, list;
 };
@@ -35,23 +32,13 @@ struct CornerLists {
 template <class KeyOf> CornerLists cornersByKey(size_t nCorners, size_t nKeys, KeyOf keyOf) {
   CornerLists l;
   l.start.assign(nKeys + 1, 0);
-  const auto each = [&](size_t n, size_t grain, auto body) {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, grain), [&](const tbb::blocked_range<size_t>& r) {
-      for (size_t i = r.begin(); i != r.end(); ++i) body(i);
-    });
-  };
-  each(nCorners, 8192, [&](size_t c) {
-    std::atomic_ref<uint32_t>(l.start[keyOf(c) + 1]).fetch_add(1, std::memory_order_relaxed);
-  });
+  for (size_t c = 0; c < nCorners; ++c) ++l.start[keyOf(c) + 1];
   for (size_t k = 0; k < nKeys; ++k) l.start[k + 1] += l.start[k];
   l.list.resize(nCorners);
   // Placing moves start[k] to k's end, which is k + 1's start: shifted back afterwards.
-  each(nCorners, 8192, [&](size_t c) {
-    l.list[std::atomic_ref<uint32_t>(l.start[keyOf(c)]).fetch_add(1, std::memory_order_relaxed)] = uint32_t(c);
-  });
+  for (size_t c = 0; c < nCorners; ++c) l.list[l.start[keyOf(c)]++] = uint32_t(c);
   for (size_t k = nKeys; k > 0; --k) l.start[k] = l.start[k - 1];
   l.start[0] = 0;
-  each(nKeys, 1024, [&](size_t k) { std::sort(l.list.begin() + l.start[k], l.list.begin() + l.start[k + 1]); });
   return l;
 }
 
