@@ -24,10 +24,12 @@ constexpr double kUvCollinear = 1e-6;
 constexpr double kPositionCollinear = 1e-7;
 constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
 
-// Interior angle at a of triangle (a, b, c); 0 (not NaN) when an edge has zero length.
+// Interior angle at a of triangle (a, b, c); 0 (not NaN) when an edge has zero length. acos
+// loses digits near 0 and π, which a weight can afford, and costs a sixth of atan2.
 double cornerAngle(const dvec3& a, const dvec3& b, const dvec3& c) {
   const dvec3 e1 = b - a, e2 = c - a;
-  return std::atan2(glm::length(glm::cross(e1, e2)), glm::dot(e1, e2));
+  const double lengths = std::sqrt(glm::dot(e1, e1) * glm::dot(e2, e2));
+  return lengths > 0 ? std::acos(std::clamp(glm::dot(e1, e2) / lengths, -1.0, 1.0)) : 0.0;
 }
 
 dvec3 projectOut(const dvec3& v, const dvec3& n) { return v - glm::dot(n, v) * n; }
@@ -47,7 +49,7 @@ FaceFrame faceFrame(const Vertex& v0, const Vertex& v1, const Vertex& v2) {
   const double ds2 = double(v2.uv.x) - v0.uv.x, dv2 = -(double(v2.uv.y) - v0.uv.y);
   const double det = ds1 * dv2 - ds2 * dv1;
   // Written as !(x > bound) so NaN inputs are rejected too.
-  if (!(std::abs(det) > kUvCollinear * std::hypot(ds1, dv1) * std::hypot(ds2, dv2))) {
+  if (!(std::abs(det) > kUvCollinear * std::sqrt((ds1 * ds1 + dv1 * dv1) * (ds2 * ds2 + dv2 * dv2)))) {
     f.noUvArea = true;
     return f;
   }
@@ -149,19 +151,6 @@ TangentReport computeAverageTangents(Mesh& mesh) {
     return normals.empty() ? glm::normalize(dvec3(verts[v].normal)) : normals[v];
   };
 
-  const auto counts = tbb::parallel_reduce(
-      tbb::blocked_range<size_t>(0, nFaces, 4096), std::pair<size_t, size_t>(0, 0),
-      [&](const tbb::blocked_range<size_t>& r, std::pair<size_t, size_t> n) {
-        for (size_t f = r.begin(); f != r.end(); ++f) {
-          const FaceFrame frame = frameOf(f);
-          if (!frame.valid) ++(frame.noUvArea ? n.first : n.second);
-        }
-        return n;
-      },
-      [](auto a, auto b) { return std::pair(a.first + b.first, a.second + b.second); });
-  report.zeroUvAreaTriangles = counts.first;
-  report.degenerateTriangles = counts.second;
-
   // Per vertex, from its own corners: each corner's face T seen in the vertex's tangent plane,
   // unit, weighted by the corner angle, summed apart by the handedness of the face's (T, B)
   // around that normal. Mirrored UVs: opposite-handed faces must not be averaged, so a vertex
@@ -176,10 +165,12 @@ TangentReport computeAverageTangents(Mesh& mesh) {
   tbb::enumerable_thread_specific<std::vector<Split>> splitsTls;
   tbb::enumerable_thread_specific<std::vector<std::pair<uint32_t, uint32_t>>> movedTls; // (vertex, corner)
   tbb::enumerable_thread_specific<std::vector<uint32_t>> unresolvedTls;
+  tbb::enumerable_thread_specific<std::pair<size_t, size_t>> invalidTls; // (no uv area, no area)
   tbb::parallel_for(tbb::blocked_range<size_t>(0, nOriginal, 1024), [&](const tbb::blocked_range<size_t>& r) {
     auto& splits = splitsTls.local();
     auto& moved = movedTls.local();
     auto& unresolved = unresolvedTls.local();
+    auto& invalid = invalidTls.local();
     std::vector<int8_t> cornerSign;
     for (size_t vi = r.begin(); vi != r.end(); ++vi) {
       const uint32_t v = uint32_t(vi), begin = lists.start[v], end = lists.start[v + 1];
@@ -191,7 +182,10 @@ TangentReport computeAverageTangents(Mesh& mesh) {
       for (uint32_t i = begin; i < end; ++i) {
         const uint32_t c = lists.list[i];
         const FaceFrame frame = frameOf(c / 3);
-        if (!frame.valid) continue;
+        if (!frame.valid) {
+          if (c % 3 == 0) ++(frame.noUvArea ? invalid.first : invalid.second); // each face once
+          continue;
+        }
         const dvec3 t = projectOut(frame.t, n), b = projectOut(frame.b, n);
         const double handed = glm::dot(glm::cross(t, b), n);
         // A face seen edge-on from this normal has no usable frame here.
@@ -219,6 +213,8 @@ TangentReport computeAverageTangents(Mesh& mesh) {
       }
     }
   });
+
+  for (const auto& [noUv, noArea] : invalidTls) report.zeroUvAreaTriangles += noUv, report.degenerateTriangles += noArea;
 
   // Copies in vertex order, so the output does not depend on the threads.
   std::vector<Split> splits;
