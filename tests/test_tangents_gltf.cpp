@@ -81,8 +81,8 @@ Agreement agreement(const FixturePrimitive& reference, TangentMethod method) {
 }
 
 void report(const std::string& name, TangentMethod method, const Agreement& a) {
-  std::printf("[ info ] %-24s %-10s %5zu corners (%zu without uv area left out): mean %.5f deg, p99 %.5f deg, "
-              "max %.5f deg, w differs on %zu\n",
+  std::printf("[ info ] %-24s %-10s %5zu corners (%zu without uv area left out): mean %.2e deg, p99 %.2e deg, "
+              "max %.2e deg, w differs on %zu\n",
               name.c_str(), toString(method), a.corners, a.excluded, a.angle.mean, a.angle.p99, a.angle.max,
               a.signMismatches);
   ::testing::Test::RecordProperty(name + "_" + toString(method) + "_mean_deg", std::to_string(a.angle.mean));
@@ -107,8 +107,12 @@ TEST(TangentsGltf, MikkTSpaceMatchesBlender) {
     EXPECT_LE(a.angle.p99, 0.05);
     EXPECT_EQ(a.signMismatches, 0u);
     // The fixtures test what they say they do.
-    if (std::string(name) == "mirrored_plane") EXPECT_GT(a.negative, 100u) << "both handednesses present";
-    if (std::string(name) == "zero_area_uvs") EXPECT_GT(a.excluded, 50u) << "zero-area uv triangles present";
+    if (std::string(name) == "mirrored_plane") {
+      EXPECT_GT(a.negative, 100u) << "both handednesses present";
+    }
+    if (std::string(name) == "zero_area_uvs") {
+      EXPECT_GT(a.excluded, 50u) << "zero-area uv triangles present";
+    }
   }
 }
 

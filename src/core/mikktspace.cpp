@@ -186,7 +186,7 @@ struct Fan {
     uint32_t corner, next, prev; // the corner, and the welded vertices after and before it
     bool good;                   // its face is not degenerate
     uint32_t out = kNone, in = kNone; // local index of the face across (v → next), (prev → v)
-    uint32_t group = kNone;           // local index of the group's seed (or global seed corner)
+    uint32_t group = kNone;           // local index of the corner that seeded its group
   };
   std::vector<Corner> c;
   std::vector<std::pair<uint32_t, uint32_t>> byNext, byPrev; // (welded vertex, local index), sorted
