@@ -384,3 +384,42 @@ TEST(Tangents, AverageHeavierHandednessKeepsTheVertex) {
   EXPECT_EQ(m.vertices[5].tangent.w, 1.0f);
   for (size_t c : {3u, 6u, 9u}) EXPECT_EQ(m.indices[c], 0u);
 }
+
+// A disc of many segments: the centre's fan is large enough (64 corners) to be searched through
+// sorted lists rather than directly. Planar uvs, so every frame is exact, the centre's too.
+TEST_P(TangentMethods, LargeFanAtTheCentreOfADisc) {
+  const int segments = 64;
+  const glm::vec3 n(0, 0, 1);
+  Mesh m;
+  m.vertices.push_back({{0, 0, 0}, n, {0.5f, 0.5f}, {}});
+  for (int i = 0; i < segments; ++i) {
+    const float a = 2 * 3.14159265f * float(i) / segments;
+    const glm::vec3 p(std::cos(a), std::sin(a), 0);
+    m.vertices.push_back({p, n, glm::vec2(0.5f + 0.5f * p.x, 0.5f - 0.5f * p.y), {}}); // t down = −y
+  }
+  for (int i = 0; i < segments; ++i) m.indices.insert(m.indices.end(), {0u, uint32_t(1 + i), uint32_t(1 + (i + 1) % segments)});
+  const TangentReport report = computeTangents(m, GetParam());
+  EXPECT_EQ(report.verticesAdded, 0u);
+  expectWellFormed(m);
+  for (const Vertex& v : m.vertices) {
+    expectVec(T(v), {1, 0, 0}, frameTolerance(GetParam()), "T'");
+    EXPECT_EQ(v.tangent.w, 1.0f);
+  }
+}
+
+// Three faces on one edge (non-manifold) and a face with two corners at one position: frames
+// stay well formed, and the two regular faces' corners keep the exact frame.
+TEST_P(TangentMethods, NonManifoldEdgeAndCoincidentCorners) {
+  const glm::vec3 n(0, 0, 1);
+  Mesh m;
+  const auto add = [&](glm::vec3 p) {
+    m.vertices.push_back({p, n, glm::vec2(p.x, -p.y), {}});
+    return uint32_t(m.vertices.size() - 1);
+  };
+  const uint32_t a = add({0, 0, 0}), b = add({1, 0, 0}), c = add({0.5f, 1, 0}), d = add({0.5f, -1, 0});
+  const uint32_t e = add({0.5f, 0.5f, 0.0f});
+  m.indices = {a, b, c, b, a, d, a, b, e, /* two corners at one position: */ a, b, b};
+  computeTangents(m, GetParam());
+  expectWellFormed(m);
+  for (size_t k = 0; k < 6; ++k) expectVec(T(m.vertices[m.indices[k]]), {1, 0, 0}, frameTolerance(GetParam()), "T'");
+}
