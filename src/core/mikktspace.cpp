@@ -155,7 +155,7 @@ FaceTangent faceTangent(const Vertex& a, const Vertex& b, const Vertex& c) {
 dvec3 projectUnit(const dvec3& n, const dvec3& v) {
   const dvec3 p = v - glm::dot(n, v) * n;
   const double len = glm::length(p);
-  return len > 0 ? p / len : dvec3(0);
+  return len > 0 ? p * (1.0 / len) : dvec3(0); // one division, not three: this is the hot loop
 }
 
 glm::vec4 fallbackFrame(const dvec3& n) {
@@ -394,7 +394,7 @@ TangentReport computeMikkTSpaceTangents(Mesh& mesh) {
         // The group's orientation is its seed's (a seed never changes orientation).
         const uint32_t seedTriangle = fan.c[g].corner / 3;
         if (len > 0 && std::isfinite(len))
-          frames[j] = glm::vec4(glm::vec3(sum / len), (m.flags[seedTriangle] & kOrientPreserving) ? 1.0f : -1.0f);
+          frames[j] = glm::vec4(glm::vec3(sum * (1.0 / len)), (m.flags[seedTriangle] & kOrientPreserving) ? 1.0f : -1.0f);
         else
           frames[j] = fallbackFrame(n), ++myFallbacks;
         if (!first) first = &frames[j];

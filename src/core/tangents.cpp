@@ -48,12 +48,13 @@ FaceFrame faceFrame(const Vertex& v0, const Vertex& v1, const Vertex& v2) {
   const double ds1 = double(v1.uv.x) - v0.uv.x, dv1 = -(double(v1.uv.y) - v0.uv.y);
   const double ds2 = double(v2.uv.x) - v0.uv.x, dv2 = -(double(v2.uv.y) - v0.uv.y);
   const double det = ds1 * dv2 - ds2 * dv1;
-  // Written as !(x > bound) so NaN inputs are rejected too.
-  if (!(std::abs(det) > kUvCollinear * std::sqrt((ds1 * ds1 + dv1 * dv1) * (ds2 * ds2 + dv2 * dv2)))) {
+  // Written as !(x > bound) so NaN inputs are rejected too; squared, to spare the roots.
+  if (!(det * det > kUvCollinear * kUvCollinear * (ds1 * ds1 + dv1 * dv1) * (ds2 * ds2 + dv2 * dv2))) {
     f.noUvArea = true;
     return f;
   }
-  if (!(glm::length(glm::cross(q1, q2)) > kPositionCollinear * glm::length(q1) * glm::length(q2)))
+  const dvec3 area = glm::cross(q1, q2);
+  if (!(glm::dot(area, area) > kPositionCollinear * kPositionCollinear * glm::dot(q1, q1) * glm::dot(q2, q2)))
     return f;
   // (T B) = (q1 q2) · [[ds1 ds2] [dv1 dv2]]⁻¹
   f.t = (q1 * dv2 - q2 * dv1) / det;
@@ -189,7 +190,7 @@ TangentReport computeAverageTangents(Mesh& mesh) {
         const dvec3 t = projectOut(frame.t, n), b = projectOut(frame.b, n);
         const double handed = glm::dot(glm::cross(t, b), n);
         // A face seen edge-on from this normal has no usable frame here.
-        if (!(std::abs(handed) > 1e-6 * glm::length(t) * glm::length(b))) continue;
+        if (!(handed * handed > 1e-12 * glm::dot(t, t) * glm::dot(b, b))) continue;
         const int s = handed > 0 ? 1 : 0;
         const double w = cornerAngle(pos(v), pos(idx[c / 3 * 3 + (c + 1) % 3]), pos(idx[c / 3 * 3 + (c + 2) % 3]));
         sum[s] += w * glm::normalize(t);
