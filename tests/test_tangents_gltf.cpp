@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <tuple>
 #include <cstdio>
 #include <numeric>
 #include <random>
@@ -139,6 +141,45 @@ TEST(TangentsGltf, AverageFailsTheMikkTSpaceBar) {
     EXPECT_GT(average.angle.mean, 10 * mikk.angle.mean);
     EXPECT_EQ(average.signMismatches, 0u) << "both methods agree on handedness";
   }
+}
+
+// Vertices are split only where frames require it: merge the file's vertices wherever position,
+// normal and uv agree (undoing the exporter's splits by tangent), recompute, and the vertex count
+// must come back to Blender's, with every corner of uv area matching as before.
+TEST(TangentsGltf, MikkTSpaceSplitsWhereBlenderDid) {
+  size_t totalAdded = 0;
+  for (const char* name : kBlenderFixtures) {
+    SCOPED_TRACE(name);
+    const FixturePrimitive file = loadFixturePrimitives(blenderFixture(name))[0];
+    Mesh merged;
+    std::map<std::tuple<float, float, float, float, float, float, float, float>, uint32_t> index;
+    for (uint32_t v : file.mesh.indices) {
+      const Vertex& x = file.mesh.vertices[v];
+      const auto key = std::tuple(x.position.x, x.position.y, x.position.z, x.normal.x, x.normal.y, x.normal.z, x.uv.x, x.uv.y);
+      auto [it, added] = index.emplace(key, uint32_t(merged.vertices.size()));
+      if (added) merged.vertices.push_back({x.position, x.normal, x.uv, glm::vec4(0)});
+      merged.indices.push_back(it->second);
+    }
+    const size_t before = merged.vertices.size();
+    const TangentReport report = computeTangents(merged);
+    if (report.zeroUvAreaTriangles == 0) {
+      EXPECT_EQ(merged.vertices.size(), file.mesh.vertices.size()) << before << " merged vertices";
+    } else {
+      // Where Blender leaves a zero-area corner at its placeholder (1, 0, 0), w = −1, which
+      // needs a vertex of its own, this code copies the vertex's frame: fewer splits, never more.
+      EXPECT_LE(merged.vertices.size(), file.mesh.vertices.size()) << before << " merged vertices";
+      EXPECT_GT(merged.vertices.size(), before);
+    }
+    EXPECT_EQ(report.verticesAdded, merged.vertices.size() - before);
+    totalAdded += report.verticesAdded;
+    double worst = 0;
+    for (size_t c = 0; c < merged.indices.size(); ++c)
+      if (hasUvArea(file.mesh, c / 3))
+        worst = std::max(worst, angleDeg(glm::dvec3(file.mesh.vertices[file.mesh.indices[c]].tangent),
+                                         glm::dvec3(merged.vertices[merged.indices[c]].tangent)));
+    EXPECT_LE(worst, 0.05);
+  }
+  EXPECT_GT(totalAdded, 0u) << "some fixture must need splits (the mirror line, the zero-area triangles)";
 }
 
 // Triangle order must not matter beyond rounding: shuffled, every corner keeps its frame.

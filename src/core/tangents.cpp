@@ -117,6 +117,10 @@ const char* toString(TangentMethod method) {
 TangentReport computeTangents(Mesh& mesh, TangentMethod method) {
   const size_t nCorners = mesh.indices.size() / 3 * 3;
   const size_t nVertices = mesh.vertices.size();
+  // Corners and vertices (copies included) are numbered in 32 bits.
+  if (nCorners >= UINT32_MAX / 2 || nVertices >= UINT32_MAX / 2)
+    throw std::invalid_argument("tangents: a mesh of " + std::to_string(nCorners / 3) + " triangles and " +
+                                std::to_string(nVertices) + " vertices is too large (2^31 at most)");
   for (size_t c = 0; c < nCorners; ++c)
     if (mesh.indices[c] >= nVertices)
       throw std::invalid_argument("tangents: index " + std::to_string(mesh.indices[c]) + " at position " +
