@@ -253,7 +253,7 @@ Mesh makeUvSphere(int segments, int rings) {
 
 // Blender's own MikkTSpace (Mesh.calc_tangents(), in-process) on the same sphere, built from
 // arrays so that making it takes seconds, not minutes: the median of 3, in ms, or a negative
-// number without a `blender` on the PATH.
+// number without a `blender` on the PATH or when its script fails.
 double blenderTangentsMs(int segments, int rings, const std::filesystem::path& dir) {
   static const char* const kScript = R"py(import time, bpy, numpy as np
 theta = np.pi * np.arange(1, R) / R
@@ -345,7 +345,8 @@ void benchTangents(const BenchTangentsOptions& o) {
   if (blender >= 0)
     std::printf("  Blender 3.4 Mesh.calc_tangents() on the same sphere: %.1f ms\n", blender);
   else
-    std::printf("  Blender comparison skipped: no `blender` on the PATH (apt-get install blender)\n");
+    std::printf("  Blender comparison skipped: no `blender` on the PATH, or its script failed (it needs "
+                "apt-get install blender python3-numpy)\n");
 }
 
 } // namespace
