@@ -353,7 +353,7 @@ TangentReport computeMikkTSpaceTangents(Mesh& mesh) {
   tbb::enumerable_thread_specific<size_t> fallbacks(0);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, nVertices, 512), [&](const tbb::blocked_range<size_t>& r) {
     Fan fan;
-    std::vector<std::pair<uint32_t, dvec3>> sums; // (group, sum of contributions)
+    std::vector<dvec3> sums;                      // per group, by its seed's local index
     std::vector<glm::vec4> frames;                // per local corner
     std::vector<std::pair<uint32_t, glm::vec4>> kept; // (vertex, the frame it keeps)
     std::vector<Split>& mySplits = splits.local();
@@ -370,26 +370,23 @@ TangentReport computeMikkTSpaceTangents(Mesh& mesh) {
             fan.grow(m, j, [&](uint32_t k) -> uint32_t& { return fan.c[k].group; }, false);
       }
       const dvec3 n = m.normal(uint32_t(w));
-      sums.clear();
+      sums.assign(d, dvec3(0));
       for (size_t j = 0; j < d; ++j) {
-        const uint32_t g = fan.c[j].group;
-        if (g == kNone) continue;
-        auto slot = std::find_if(sums.begin(), sums.end(), [&](const auto& s) { return s.first == g; });
-        if (slot == sums.end()) slot = sums.insert(sums.end(), {g, dvec3(0)});
         const uint32_t k = fan.c[j].corner, t = k / 3;
-        if (!m.contributes(t)) continue; // joins the group, adds nothing
+        // Outside any group, or in one but adding nothing ("group with any").
+        if (fan.c[j].group == kNone || !m.contributes(t)) continue;
         const FaceTangent f = faceTangent(verts[idx[3 * t]], verts[idx[3 * t + 1]], verts[idx[3 * t + 2]]);
         const dvec3 p(verts[idx[k]].position);
         const dvec3 toNext = projectUnit(n, dvec3(verts[idx[nextCorner(k)]].position) - p);
         const dvec3 toPrev = projectUnit(n, dvec3(verts[idx[prevCorner(k)]].position) - p);
-        slot->second += std::acos(std::clamp(glm::dot(toNext, toPrev), -1.0, 1.0)) * projectUnit(n, dvec3(f.tangent));
+        sums[fan.c[j].group] += std::acos(std::clamp(glm::dot(toNext, toPrev), -1.0, 1.0)) * projectUnit(n, dvec3(f.tangent));
       }
       frames.assign(d, glm::vec4(0));
       const glm::vec4* first = nullptr;
       for (size_t j = 0; j < d; ++j) {
         const uint32_t g = fan.c[j].group;
         if (g == kNone) continue;
-        const dvec3 sum = std::find_if(sums.begin(), sums.end(), [&](const auto& s) { return s.first == g; })->second;
+        const dvec3& sum = sums[g];
         const double len = glm::length(sum);
         // The group's orientation is its seed's (a seed never changes orientation).
         const uint32_t seedTriangle = fan.c[g].corner / 3;
