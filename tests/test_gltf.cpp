@@ -128,7 +128,7 @@ class GltfRenderTest : public GpuTest {
 protected:
   // The debug channel of `scene` from `view` (already aimed), as RGBA floats.
   std::vector<float> renderDebug(const Scene& scene, DebugChannel channel, const ViewSettings& view, uint32_t w,
-                                 uint32_t h, bool seedFrame = true) {
+                                 uint32_t h, bool seedFrame = false) {
     static EnvironmentImage sky = makeSkyEnvironment();
     FrameSetup setup;
     createFrameSetup(ctx, setup, scene, sky, 0.01f, w, h, true);

@@ -49,6 +49,12 @@ void addRenderOptions(CLI::App& app, RenderOptions& o) {
                      }() +
                      ". Vectors as 0.5v+0.5, unlit, linear; 16-bit PNG or float EXR keep the precision")
       ->check(CLI::IsMember(debugChannelNames()));
+  app.add_option("--tangents", o.tangents,
+                 "With --model: how tangents are made where the file has none: mikktspace (what glTF asks for; "
+                 "shaded with MikkTSpace's transform: the frame as interpolated) or average (the lecture notes' "
+                 "method; shaded with their per-fragment Gram-Schmidt)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"mikktspace", "average"}));
   app.add_option("--height-scale", o.settings.heightScale,
                  "Relief depth D in world units, shared by every mode (built-in scene: the slab is 4 units wide and one "
                  "texture repeat covers 1 unit; default 0.025. Models: default 2% of the model's radius)")
@@ -110,6 +116,9 @@ void resolveRenderOptions(RenderOptions& o, uint32_t& width, uint32_t& height) {
   }
   for (int c = 0; c < kDebugChannelCount; ++c)
     if (o.debug == toString(DebugChannel(c))) o.settings.debug = DebugChannel(c);
+  // A normal map is right only under the transform that made it: MikkTSpace's bakers invert the
+  // interpolated frame; the seed's method is shaded with its own re-orthogonalised one.
+  o.settings.seedFrame = o.tangents == "average";
   if (!o.heightFile.empty() && o.model.empty())
     throw std::runtime_error("--height " + o.heightFile + ": only with --model (the built-in scene has its own heights)");
   if (!o.model.empty() && o.heightFile.empty() && !o.modeGiven) o.mode = "normal";
@@ -125,7 +134,7 @@ PreparedScene prepareScene(RenderOptions& o) {
     return p;
   }
   GltfLoadReport report;
-  p.scene = loadGltf(o.model, &report);
+  p.scene = loadGltf(o.model, &report, o.tangents == "average" ? TangentMethod::Average : TangentMethod::MikkTSpace);
   for (const std::string& w : report.warnings) std::fprintf(stderr, "vkdemo: warning: %s\n", w.c_str());
   const Bounds bounds = sceneBounds(p.scene);
   if (!o.heightFile.empty()) {
@@ -150,11 +159,11 @@ PreparedScene prepareScene(RenderOptions& o) {
   if (o.camera.empty()) o.settings.view.camera = {0.0f, 0.0f, 0.0f};
   frameBounds(o.settings.view, bounds.center(), bounds.radius(), o.camera.size() == 3 ? o.camera[2] : 0.0f);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("loaded %s: %zu triangles in %zu primitives, %zu materials; tangents from the file for %zu, computed for %zu; "
-              "%.0f ms (parse %.0f, images %.0f, meshes %.0f, tangents %.0f)\n",
+  std::printf("loaded %s: %zu triangles in %zu primitives, %zu materials; tangents from the file for %zu, computed (%s) "
+              "for %zu, %zu vertices split; %.0f ms (parse %.0f, images %.0f, meshes %.0f, tangents %.0f)\n",
               o.model.c_str(), report.triangles, p.scene.objects.size(), p.scene.materials.size() - 1,
-              report.primitivesWithTangents, report.primitivesTangentsComputed, ms, report.parseMs, report.imagesMs,
-              report.meshesMs, report.tangentsMs);
+              report.primitivesWithTangents, o.tangents.c_str(), report.primitivesTangentsComputed,
+              report.verticesSplitForTangents, ms, report.parseMs, report.imagesMs, report.meshesMs, report.tangentsMs);
   return p;
 }
 

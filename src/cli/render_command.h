@@ -20,6 +20,7 @@ struct RenderOptions {
   std::string heightFile;  // height image for the relief modes on a model
   std::string environment; // equirectangular EXR/HDR; empty: the built-in sky
   std::string debug = "none";
+  std::string tangents = "mikktspace"; // for models without TANGENT
   RenderSettings settings;
   bool heightScaleGiven = false;
   bool modeGiven = false; // a model without heights defaults to `normal`, not `parallax`

@@ -21,6 +21,7 @@
 #include <fstream>
 #include <functional>
 #include <set>
+#include <stdexcept>
 #include <type_traits>
 
 #include <tbb/parallel_for.h>
@@ -38,6 +39,8 @@ struct Loader {
   const std::string& file;
   const tinygltf::Model& model;
   GltfLoadReport& report;
+  TangentMethod tangentMethod;
+  bool warnedNoTexcoords = false;
 
   [[noreturn]] void fail(const std::string& what) const { throw InputError(file + ": " + what); }
   void warn(const std::string& what) const { report.warnings.push_back(file + ": " + what); }
@@ -221,6 +224,7 @@ struct Loader {
       return true;
     };
     const bool hasNormals = attribute("NORMAL", 3, [](Vertex& v, const float* d) { v.normal = glm::vec3(d[0], d[1], d[2]); });
+    const bool hasTexcoords = p.attributes.count(normalTexCoord == 1 ? "TEXCOORD_1" : "TEXCOORD_0") > 0;
     attribute("TEXCOORD_0", 2, [](Vertex& v, const float* d) { v.uv = glm::vec2(d[0], d[1]); });
     attribute("TEXCOORD_1", 2, [](Vertex& v, const float* d) { v.uv1 = glm::vec2(d[0], d[1]); });
     bool hasTangents = attribute("TANGENT", 4, [](Vertex& v, const float* d) {
@@ -257,7 +261,19 @@ struct Loader {
       // Tangents follow the normal texture's texture coordinates.
       if (normalTexCoord == 1)
         for (Vertex& v : mesh.vertices) std::swap(v.uv, v.uv1);
-      computeTangents(mesh);
+      try {
+        report.verticesSplitForTangents += computeTangents(mesh, tangentMethod).verticesAdded;
+      } catch (const std::invalid_argument&) {
+        // No texture coordinates: no frame can follow them. Any frame ⟂ N serves (a normal
+        // texture, if there is one, reads a single texel everywhere).
+        if (!hasTexcoords && !warnedNoTexcoords) warn(what + ": no texture coordinates, so no tangent frame follows them");
+        warnedNoTexcoords = true;
+        for (Vertex& v : mesh.vertices) {
+          const glm::vec3 a = std::abs(v.normal.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
+          const glm::vec3 t = glm::normalize(a - glm::dot(a, v.normal) * v.normal);
+          v.tangent = glm::vec4(std::isfinite(t.x) ? t : a, 1.0f);
+        }
+      }
       if (normalTexCoord == 1)
         for (Vertex& v : mesh.vertices) std::swap(v.uv, v.uv1);
       report.tangentsMs += msSince(t0);
@@ -415,8 +431,9 @@ std::string decodeImage(const std::vector<unsigned char>& bytes, SceneImage& out
   return "";
 }
 
-Scene build(const std::string& file, const tinygltf::Model& model, ImageSink& sink, GltfLoadReport& report) {
-  Loader L{file, model, report};
+Scene build(const std::string& file, const tinygltf::Model& model, ImageSink& sink, GltfLoadReport& report,
+            TangentMethod tangents) {
+  Loader L{file, model, report, tangents};
   for (const std::string& ext : model.extensionsRequired)
     if (!kSupportedExtensions.count(ext)) L.fail("requires the extension " + ext + ", which vkdemo does not implement");
   for (const std::string& ext : model.extensionsUsed)
@@ -514,7 +531,7 @@ Scene build(const std::string& file, const tinygltf::Model& model, ImageSink& si
   return scene;
 }
 
-Scene loadWith(const std::string& name, GltfLoadReport* reportOut, bool allowExternalFiles,
+Scene loadWith(const std::string& name, GltfLoadReport* reportOut, bool allowExternalFiles, TangentMethod tangents,
                const std::function<bool(tinygltf::TinyGLTF&, tinygltf::Model&, std::string&, std::string&)>& parse) {
   GltfLoadReport local;
   GltfLoadReport& report = reportOut ? *reportOut : local;
@@ -581,7 +598,7 @@ Scene loadWith(const std::string& name, GltfLoadReport* reportOut, bool allowExt
     throw InputError(name + ": " + first);
   }
   report.parseMs = msSince(t0);
-  Scene scene = build(name, model, sink, report);
+  Scene scene = build(name, model, sink, report, tangents);
   return scene;
 }
 
@@ -589,7 +606,7 @@ bool isGlb(const std::vector<uint8_t>& bytes) { return bytes.size() >= 4 && std:
 
 } // namespace
 
-Scene loadGltf(const std::string& path, GltfLoadReport* report) {
+Scene loadGltf(const std::string& path, GltfLoadReport* report, TangentMethod tangents) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(path + ": no such file");
   if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": not a regular file");
@@ -597,16 +614,16 @@ Scene loadGltf(const std::string& path, GltfLoadReport* report) {
   std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   if (!f.good() && !f.eof()) throw InputError(path + ": cannot be read");
   std::string base = std::filesystem::path(path).parent_path().string();
-  return loadGltfFromMemory(bytes, path, base.empty() ? "." : base, report);
+  return loadGltfFromMemory(bytes, path, base.empty() ? "." : base, report, tangents);
 }
 
 Scene loadGltfFromMemory(const std::vector<uint8_t>& bytes, const std::string& name, const std::string& baseDir,
-                         GltfLoadReport* report) {
+                         GltfLoadReport* report, TangentMethod tangents) {
   if (bytes.empty()) throw InputError(name + ": is empty");
   const bool glb = isGlb(bytes);
   if (!glb && bytes[0] != '{' && bytes[0] != ' ' && bytes[0] != '\n' && bytes[0] != '\r' && bytes[0] != '\t' && bytes[0] != 0xEF)
     throw InputError(name + ": not a glTF file (neither JSON nor the binary .glb format)");
-  return loadWith(name, report, !baseDir.empty(), [&](tinygltf::TinyGLTF& g, tinygltf::Model& m, std::string& err, std::string& warn) {
+  return loadWith(name, report, !baseDir.empty(), tangents, [&](tinygltf::TinyGLTF& g, tinygltf::Model& m, std::string& err, std::string& warn) {
     if (glb) return g.LoadBinaryFromMemory(&m, &err, &warn, bytes.data(), unsigned(bytes.size()), baseDir);
     return g.LoadASCIIFromString(&m, &err, &warn, reinterpret_cast<const char*>(bytes.data()), unsigned(bytes.size()), baseDir);
   });

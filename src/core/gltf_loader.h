@@ -4,6 +4,7 @@
 // indices, finite positions, image sizes).
 #pragma once
 #include "core/scene.h"
+#include "core/tangents.h"
 
 #include <cstdint>
 #include <string>
@@ -17,6 +18,7 @@ struct GltfLoadReport {
   size_t primitivesWithTangents = 0;    // TANGENT taken from the file
   size_t primitivesTangentsComputed = 0; // no TANGENT: computed (SPEC.md §4)
   size_t primitivesFlatNormals = 0;      // no NORMAL: flat normals
+  size_t verticesSplitForTangents = 0;   // copies the tangent frames needed
   double parseMs = 0, imagesMs = 0, meshesMs = 0, tangentsMs = 0;
 };
 
@@ -24,12 +26,14 @@ struct GltfLoadReport {
 constexpr int kMaxTextureSide = 16384;
 constexpr int64_t kMaxTextureTexels = int64_t(8192) * 8192;
 
-Scene loadGltf(const std::string& path, GltfLoadReport* report = nullptr);
+// `tangents`: the method for primitives without TANGENT (glTF asks for MikkTSpace).
+Scene loadGltf(const std::string& path, GltfLoadReport* report = nullptr,
+               TangentMethod tangents = TangentMethod::MikkTSpace);
 
 // The same from bytes in memory (the fuzz target); `name` is used in messages and to tell
 // .glb from .gltf when the bytes do not start with the binary magic. External files are
 // resolved relative to `baseDir` (empty: none can be found).
 Scene loadGltfFromMemory(const std::vector<uint8_t>& bytes, const std::string& name, const std::string& baseDir,
-                         GltfLoadReport* report = nullptr);
+                         GltfLoadReport* report = nullptr, TangentMethod tangents = TangentMethod::MikkTSpace);
 
 } // namespace vkdemo

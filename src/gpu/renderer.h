@@ -37,8 +37,9 @@ struct RenderSettings {
   DebugChannel debug = DebugChannel::None;
   float lightIntensity = 3.0f;       // illuminance of the directional light (linear units)
   float environmentIntensity = 1.0f; // scales the image-based light
-  // The seed's per-fragment frame (renormalised, re-orthogonalised) rather than the interpolated one.
-  bool seedFrame = true;
+  // The seed's per-fragment frame (renormalised, re-orthogonalised: for `average` tangents)
+  // rather than the interpolated one MikkTSpace's bakers invert (file and MikkTSpace tangents).
+  bool seedFrame = false;
 };
 
 struct GpuMesh {
