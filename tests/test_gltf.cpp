@@ -265,8 +265,15 @@ TEST(GltfLoad, HierarchyStripsFansAndFlatNormals) {
   GltfLoadReport report;
   Scene scene = loadGltf(dir.path("h.gltf"), &report);
   ASSERT_EQ(scene.objects.size(), 2u); // the lines primitive is skipped, with a warning
-  ASSERT_EQ(report.warnings.size(), 1u);
-  EXPECT_NE(report.warnings[0].find("lines"), std::string::npos) << report.warnings[0];
+  // Warned once each: no uvs to build tangents on, and the lines.
+  ASSERT_EQ(report.warnings.size(), 2u);
+  EXPECT_NE(report.warnings[0].find("no texture coordinates"), std::string::npos) << report.warnings[0];
+  EXPECT_NE(report.warnings[1].find("lines"), std::string::npos) << report.warnings[1];
+  for (const SceneObject& o : scene.objects)
+    for (const Vertex& v : o.mesh.vertices) {
+      EXPECT_NEAR(glm::length(glm::vec3(v.tangent)), 1.0f, 1e-5f);
+      EXPECT_NEAR(glm::dot(glm::vec3(v.tangent), v.normal), 0.0f, 1e-5f);
+    }
   // Parent (translate 10, scale 2) × child (translate y 5): vertex (1,1,0) lands at (12, 12, 0).
   glm::vec4 p = scene.objects[0].model * glm::vec4(1, 1, 0, 1);
   EXPECT_NEAR(p.x, 12.0f, 1e-5f);
