@@ -2,6 +2,7 @@
 #include "cli/bench_util.h"
 #include "cli/commands.h"
 #include "cli/normals_command.h"
+#include "cli/option_checks.h"
 #include "cli/session.h"
 #include "core/test_fields.h"
 #include "gpu/normalmap_pass.h"
@@ -221,8 +222,8 @@ Runner addBenchCommand(CLI::App& app) {
                                                        "the whole command vs. OpenCV");
   normals->add_option("--size", n->size,
                       "Square image size, at most what one band of the device's texel buffers holds (8192 on lavapipe)")
-      ->check(CLI::Range(16, 16384));
-  normals->add_option("--reps", n->reps, "Repetitions (median reported)")->check(CLI::Range(1, 100));
+      ->check(numberIn({16, 16384, false, false, true}));
+  normals->add_option("--reps", n->reps, "Repetitions (median reported)")->check(numberIn({1, 100, false, false, true}));
   normals->add_flag("!--no-end-to-end", n->endToEnd, "Skip the PNG-to-PNG comparison with OpenCV");
   normals->add_flag("!--no-cpu", n->cpu, "Skip the --cpu reference column (prints 0)");
   addDeviceOptions(*normals, n->device);

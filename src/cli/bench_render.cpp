@@ -1,6 +1,7 @@
 // `vkdemo bench render`: every mode at 1920x1080 for N frames, median GPU time per pass.
 #include "cli/bench_util.h"
 #include "cli/commands.h"
+#include "cli/option_checks.h"
 #include "cli/render_command.h"
 #include "gpu/frame.h"
 
@@ -77,7 +78,7 @@ Runner addBenchRenderCommand(CLI::App& bench) {
   addRenderOptions(*cmd, o->render);
   cmd->remove_option(cmd->get_option("--mode"));
   cmd->remove_option(cmd->get_option("--output"));
-  cmd->add_option("--frames", o->frames, "Frames per mode (median reported)")->capture_default_str()->check(CLI::Range(1, 1000));
+  cmd->add_option("--frames", o->frames, "Frames per mode (median reported)")->capture_default_str()->check(numberIn({1, 1000, false, false, true}));
   return [o, cmd] {
     if (cmd->parsed()) benchRender(*o);
   };

@@ -2,6 +2,7 @@
 #include "cli/commands.h"
 #include "cli/render_command.h"
 #include "core/image_io.h"
+#include "core/output_file.h"
 
 #include <cstdio>
 #include <exception>
@@ -9,6 +10,7 @@
 #include <vector>
 
 int main(int argc, char** argv) {
+  vkdemo::installTemporaryFileCleanup();
   CLI::App app{"vkdemo — normal, bump, parallax and displacement mapping on Vulkan (SPEC.md).\n"
                "Without a command: render the built-in scene offscreen, e.g. 'vkdemo --mode parallax'.\n"
                "Commands: see 'vkdemo COMMAND --help'."};

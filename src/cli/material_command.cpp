@@ -1,6 +1,7 @@
 // `vkdemo material`: the built-in scene's procedural material as image files, so the height
 // field the renderer uses can be inspected, or fed to `vkdemo normals`.
 #include "cli/commands.h"
+#include "cli/option_checks.h"
 #include "core/image_io.h"
 #include "core/material.h"
 
@@ -20,7 +21,7 @@ Runner addMaterialCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("material", "Write the built-in procedural cobble material (16-bit height, albedo)");
   cmd->add_option("-o,--height", o->height, "Height image to write (16-bit grey; 1 = highest)")->capture_default_str();
   cmd->add_option("--albedo", o->albedo, "Also write the albedo (sRGB colour) here");
-  cmd->add_option("--size", o->size, "Texels per side")->capture_default_str()->check(CLI::Range(16, 8192));
+  cmd->add_option("--size", o->size, "Texels per side")->capture_default_str()->check(numberIn({16, 8192, false, false, true}));
   cmd->add_option("--seed", o->seed, "Random seed of the stone layout")->capture_default_str();
   return [o, cmd] {
     if (!cmd->parsed()) return;

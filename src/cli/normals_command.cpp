@@ -1,6 +1,7 @@
 #include "cli/normals_command.h"
 
 #include "cli/commands.h"
+#include "cli/option_checks.h"
 #include "gpu/normalmap_pass.h"
 
 #include <chrono>
@@ -24,55 +25,6 @@ std::string formatMs(double ms, int decimals) {
   return text;
 }
 
-// libpng (inside OpenImageIO) prints its own "libpng error: ..." to stderr before the read
-// fails; a bad file must give one line, so stderr is caught while decoding and the library's
-// words are folded into the error (or passed on unchanged when the read succeeds).
-HeightField readHeightFieldOneLine(const std::string& path, Channel channel) {
-  std::fflush(stderr);
-  FILE* capture = std::tmpfile();
-  int saved = capture ? ::dup(STDERR_FILENO) : -1;
-  if (saved < 0) {
-    if (capture) std::fclose(capture);
-    return readHeightField(path, channel);
-  }
-  ::dup2(::fileno(capture), STDERR_FILENO);
-  auto restore = [&] {
-    std::fflush(stderr);
-    ::dup2(saved, STDERR_FILENO);
-    ::close(saved);
-    std::string text;
-    std::rewind(capture);
-    for (int c; (c = std::fgetc(capture)) != EOF;) text += c == '\n' ? ' ' : char(c);
-    std::fclose(capture);
-    while (!text.empty() && text.back() == ' ') text.pop_back();
-    return text;
-  };
-  try {
-    HeightField field = readHeightField(path, channel);
-    if (std::string text = restore(); !text.empty()) std::fprintf(stderr, "%s\n", text.c_str());
-    return field;
-  } catch (const InputError& e) {
-    std::string text = restore();
-    throw InputError(text.empty() ? std::string(e.what()) : std::string(e.what()) + ": " + text);
-  } catch (...) {
-    restore();
-    throw;
-  }
-}
-
-// From nearly flat to every step a wall. Written out rather than CLI::Range, which lets NaN through
-// (no comparison with NaN fails) and prints its bounds with six decimals.
-CLI::Validator strengthRange() {
-  return CLI::Validator(
-      [](std::string& input) {
-        double value = 0;
-        if (!CLI::detail::lexical_cast(input, value) || !(value >= 1e-3 && value <= 1e4))
-          return "must be a number from 0.001 to 10000, not " + input;
-        return std::string();
-      },
-      "FLOAT in [0.001, 10000]");
-}
-
 } // namespace
 
 GradientFilter defaultFilter(int sourceBits) {
@@ -86,7 +38,7 @@ NormalsTimes runNormals(const NormalsOptions& o, bool quiet) {
   NormalsTimes times;
   auto start = Clock::now();
   checkOutputPath(o.output); // fail before any work
-  HeightField field = readHeightFieldOneLine(o.input, o.channel);
+  HeightField field = readHeightFieldOneLine(o.input, o.channel, o.limits);
   auto decoded = Clock::now();
   times.decodeMs = msBetween(start, decoded);
 
@@ -95,6 +47,12 @@ NormalsTimes runNormals(const NormalsOptions& o, bool quiet) {
   settings.filter = o.filter.value_or(defaultFilter(field.sourceBits));
   settings.wrap = o.wrap;
   settings.convention = o.convention;
+  if (auto texel = firstUnrepresentableNormal(field, settings)) {
+    char why[160];
+    std::snprintf(why, sizeof why, ": the height step at texel (%d, %d) is too steep for strength %g: its normal "
+                  "overflows float arithmetic (scale the heights into [0, 1])", texel->x, texel->y, settings.strength);
+    throw InputError(o.input + why);
+  }
 
   Encoding encoding = Encoding::Unorm8;
   OIIO::TypeDesc fileType = OIIO::TypeDesc::UINT8;
@@ -143,6 +101,9 @@ NormalsTimes runNormals(const NormalsOptions& o, bool quiet) {
       times.uploadMs = stats.uploadMs;
       times.downloadMs = stats.invalidateMs;
       times.bands = stats.bands;
+    } catch (const InputError& e) { // what the image asks of the device, about the image
+      destroyNormalMapPass(session.ctx(), pass);
+      throw InputError(o.input + ": " + e.what());
     } catch (...) {
       destroyNormalMapPass(session.ctx(), pass);
       throw;
@@ -198,7 +159,7 @@ Runner addNormalsCommand(CLI::App& app) {
   cmd->add_option("--strength", o->strength,
                   "S, relief depth in texels per unit of height: n = normalize(-S dh/dx, -S dh/dy, 1). Default 8: "
                   "a full-range step over 8 texels tilts the normal 45 degrees")
-      ->check(strengthRange());
+      ->check(numberIn({1e-3, 1e4}));
   std::map<std::string, GradientFilter> filters{{"central", GradientFilter::Central},
                                                 {"central4", GradientFilter::Central4},
                                                 {"sobel", GradientFilter::Sobel},
@@ -206,24 +167,25 @@ Runner addNormalsCommand(CLI::App& app) {
   cmd->add_option("--filter", o->filter,
                   "Gradient kernel, all unit gain. Default: scharr for 8-bit inputs (smooths quantisation "
                   "terraces), central4 (five-point, fourth order) for 16-bit and float inputs")
-      ->transform(CLI::CheckedTransformer(filters, CLI::ignore_case));
+      ->transform(oneOf(filters));
   std::map<std::string, Wrap> wraps{{"repeat", Wrap::Repeat}, {"clamp", Wrap::Clamp}, {"mirror", Wrap::Mirror}};
   cmd->add_option("--wrap", o->wrap, "Edge addressing: repeat (tileable), clamp, mirror")
-      ->transform(CLI::CheckedTransformer(wraps, CLI::ignore_case))
+      ->transform(oneOf(wraps))
       ->default_str("repeat");
   std::map<std::string, Convention> conventions{{"opengl", Convention::OpenGL}, {"directx", Convention::DirectX}};
   cmd->add_option("--convention", o->convention, "opengl (+Y up the image; glTF, Blender) or directx (green flipped)")
-      ->transform(CLI::CheckedTransformer(conventions, CLI::ignore_case))
+      ->transform(oneOf(conventions))
       ->default_str("opengl");
   std::map<std::string, Channel> channels{
       {"luma", Channel::Luma}, {"r", Channel::R}, {"g", Channel::G}, {"b", Channel::B}, {"a", Channel::A}};
   cmd->add_option("--channel", o->channel, "How a colour image becomes heights: luma (Rec. 709), r, g, b or a")
-      ->transform(CLI::CheckedTransformer(channels, CLI::ignore_case))
+      ->transform(oneOf(channels))
       ->default_str("luma");
   cmd->add_option("--bits", o->bits, "8 or 16 bits per channel for PNG/TIFF output (default: 16 when the input has "
                                      "more than 8 bits, else 8); .exr output is always 32-bit float")
       ->check(CLI::IsMember({8, 16}));
   cmd->add_flag("--cpu", o->cpu, "Run the plain C++ reference of the same arithmetic instead of the GPU");
+  addDecodeLimitOptions(*cmd, o->limits);
   addDeviceOptions(*cmd, o->device);
   return [o, cmd] {
     if (cmd->parsed()) runNormals(*o);

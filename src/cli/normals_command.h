@@ -18,6 +18,7 @@ struct NormalsOptions {
   Channel channel = Channel::Luma;
   std::optional<int> bits;
   bool cpu = false;
+  DecodeLimits limits;
   DeviceOptions device;
 };
 

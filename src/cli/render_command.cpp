@@ -1,5 +1,6 @@
 #include "cli/render_command.h"
 
+#include "cli/option_checks.h"
 #include "core/image_io.h"
 #include "gpu/frame.h"
 
@@ -23,24 +24,32 @@ void addRenderOptions(CLI::App& app, RenderOptions& o) {
                  "Relief depth D in world units, shared by every mode (the slab is 4 units wide; one texture repeat "
                  "covers 1 unit)")
       ->capture_default_str()
-      ->check(CLI::Range(0.0f, 1.0f));
-  app.add_option("--light", o.light, "Light direction AZ,EL in degrees (default -40,35)")->delimiter(',')->expected(2);
+      ->check(numberIn({0, 1}));
+  app.add_option("--light", o.light, "Light direction AZ,EL in degrees (default -40,35)")
+      ->delimiter(',')
+      ->expected(2)
+      ->check(numberIn({.what = "azimuth"}, 0))
+      ->check(numberIn({.lo = -90, .hi = 90, .what = "elevation"}, 1));
   app.add_option("--camera", o.camera, "Camera AZ,EL,DIST: degrees around and above the scene, distance in world units "
                                        "(default 25,28,4.6)")
       ->delimiter(',')
-      ->expected(3);
+      ->expected(3)
+      ->check(numberIn({.what = "azimuth"}, 0))
+      ->check(numberIn({.lo = -90, .hi = 90, .loOpen = true, .hiOpen = true, .what = "elevation"}, 1))
+      ->check(numberIn({.lo = 0.1, .hi = 100, .loOpen = true, .hiOpen = true, .what = "distance"}, 2));
   app.add_option("--layers", o.layers, "steep/pom: MIN,MAX layers, chosen by view angle (default 8,48)")
       ->delimiter(',')
-      ->expected(2);
+      ->expected(2)
+      ->check(numberIn({.lo = 1, .hi = 256, .integer = true}));
   app.add_flag("--shadows", o.settings.shadows, "pom: self-shadowing by marching the relief toward the light");
   app.add_option("--tess-level", o.settings.tessLevel, "displacement: fixed tessellation level (default: adaptive)")
-      ->check(CLI::Range(1.0f, 64.0f));
+      ->check(numberIn({1, 64}));
   app.add_option("--edge-px", o.settings.edgePx, "displacement, adaptive: target edge length in pixels")
       ->capture_default_str()
-      ->check(CLI::Range(0.5f, 1000.0f));
+      ->check(numberIn({0.5, 1000}));
   app.add_option("--texture-size", o.textureSize, "Texels per side of the procedural material")
       ->capture_default_str()
-      ->check(CLI::Range(16, 8192));
+      ->check(numberIn({16, 8192, false, false, true}));
   app.add_flag("--no-tessellation", o.noTessellation,
                "Behave as on a device without tessellation shaders (displacement then reports it)");
   addDeviceOptions(app, o.device);
@@ -56,19 +65,11 @@ void resolveRenderOptions(RenderOptions& o, uint32_t& width, uint32_t& height) {
   if (width == 0 || height == 0) throw std::runtime_error("--size " + o.size + ": width and height must be at least 1");
   if (o.mode == "compare" && (width < 2 || height < 2))
     throw std::runtime_error("--size " + o.size + ": compare needs at least 2x2");
-  if (!o.light.empty()) {
-    if (o.light[1] < -90 || o.light[1] > 90) throw std::runtime_error("--light: elevation must be within [-90, 90]");
-    o.settings.view.light = {o.light[0], o.light[1]};
-  }
-  if (!o.camera.empty()) {
-    if (o.camera[1] <= -90 || o.camera[1] >= 90) throw std::runtime_error("--camera: elevation must be within (-90, 90)");
-    if (!(o.camera[2] > 0.1f && o.camera[2] < 100.0f))
-      throw std::runtime_error("--camera: distance must be within (0.1, 100) world units");
-    o.settings.view.camera = {o.camera[0], o.camera[1], o.camera[2]};
-  }
+  // Each number was range-checked as it was parsed (addRenderOptions).
+  if (!o.light.empty()) o.settings.view.light = {o.light[0], o.light[1]};
+  if (!o.camera.empty()) o.settings.view.camera = {o.camera[0], o.camera[1], o.camera[2]};
   if (!o.layers.empty()) {
-    if (!(o.layers[0] >= 1 && o.layers[1] >= o.layers[0] && o.layers[1] <= 256))
-      throw std::runtime_error("--layers: need 1 <= MIN <= MAX <= 256");
+    if (o.layers[1] < o.layers[0]) throw std::runtime_error("--layers: need MIN <= MAX");
     o.settings.layers = {o.layers[0], o.layers[1]};
   }
   if (o.output.empty()) o.output = "vkdemo-" + o.mode + ".png";

@@ -1,5 +1,7 @@
 #include "cli/session.h"
 
+#include "cli/option_checks.h"
+
 #include <stdexcept>
 #include <string>
 
@@ -10,7 +12,7 @@ void addDeviceOptions(CLI::App& app, DeviceOptions& options) {
                "Enable VK_LAYER_KHRONOS_validation (with synchronisation validation); any error fails the run. "
                "Also on when VKDEMO_VALIDATE=1.");
   app.add_option("--device", options.device, "Vulkan device index from 'vkdemo devices' (default: prefer a discrete GPU)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(numberIn({0, 2147483647, false, false, true}));
 }
 
 GpuSession::GpuSession(const DeviceOptions& options, bool wantTessellation) {

@@ -149,4 +149,20 @@ void normalMapCpu(const HeightField& field, const NormalMapSettings& settings, E
   });
 }
 
+std::optional<glm::ivec2> firstUnrepresentableNormal(const HeightField& field, const NormalMapSettings& settings) {
+  if (field.h.empty()) return std::nullopt;
+  auto [lo, hi] = std::minmax_element(field.h.begin(), field.h.end());
+  // Every filter has |gradient| <= 0.75 span per axis (central4: |8 d1 - d2| / 12 <= 9 span / 12;
+  // the others span / 2), so 0.75 S span < 1e18 keeps 1 + x^2 + y^2 far below FLT_MAX.
+  const float span = *hi - *lo;
+  if (std::isfinite(span) && 0.75 * double(settings.strength) * double(span) < 1e18) return std::nullopt;
+  for (int y = 0; y < field.height; ++y)
+    for (int x = 0; x < field.width; ++x) {
+      glm::vec2 g = gradientAt(field, x, y, settings.filter, settings.wrap) * settings.strength;
+      float length2 = g.x * g.x + g.y * g.y + 1.0f;
+      if (!std::isfinite(length2)) return glm::ivec2(x, y);
+    }
+  return std::nullopt;
+}
+
 } // namespace vkdemo

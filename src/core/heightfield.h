@@ -4,6 +4,7 @@
 #include <glm/glm.hpp>
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,12 @@ glm::vec3 normalAt(const HeightField& field, int x, int y, const NormalMapSettin
 uint32_t encodeUnorm8(glm::vec3 n);
 void encodeUnorm16(glm::vec3 n, uint16_t out[4]);
 glm::vec3 decodeNormal(glm::vec3 c); // normalize(2c - 1)
+
+// The first texel (row-major) whose normal float arithmetic cannot make: a finite height step
+// so steep that S times the gradient squared overflows, which would give a zero-length normal.
+// Heights of any usual range are cleared at once by a bound on their span; only a field that
+// fails the bound is searched texel by texel.
+std::optional<glm::ivec2> firstUnrepresentableNormal(const HeightField& field, const NormalMapSettings& settings);
 
 // CPU reference for rows [row0, row1) of the whole map, written in `encoding`'s texel layout.
 void normalMapCpu(const HeightField& field, const NormalMapSettings& settings, Encoding encoding, void* out,

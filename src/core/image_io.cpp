@@ -1,8 +1,19 @@
 #include "core/image_io.h"
 
+#include "core/output_file.h"
+
+#include <OpenImageIO/filesystem.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <fcntl.h>
 #include <filesystem>
+#include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 namespace fs = std::filesystem;
@@ -17,18 +28,174 @@ std::string oiioError(const std::string& fallback) {
   return e.empty() ? fallback : e;
 }
 
+std::string bytesText(uint64_t bytes) {
+  char text[32];
+  if (bytes >= (uint64_t(1) << 30)) std::snprintf(text, sizeof text, "%.1f GiB", double(bytes) / double(1u << 30));
+  else std::snprintf(text, sizeof text, "%.1f MiB", double(bytes) / double(1u << 20));
+  return text;
+}
+
+// a * b, or false where it does not fit in 64 bits.
+bool multiply(uint64_t a, uint64_t b, uint64_t& product) { return !__builtin_mul_overflow(a, b, &product); }
+
 } // namespace
 
-HeightField readHeightField(const std::string& path, Channel channel) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw InputError(path + ": no such file");
-  if (fs::is_directory(path, ec)) throw InputError(path + ": is a folder, not an image");
+// An OpenImageIO file handle that writes into an OutputFile. It reports every write as done:
+// the OutputFile keeps the first OS error, and the writer's own reaction to a failed write
+// (PNG and BMP carry on and close "successfully", libjpeg calls exit()) never comes into play.
+class CheckedProxy : public OIIO::Filesystem::IOProxy {
+public:
+  explicit CheckedProxy(OutputFile& file) : IOProxy(file.temporaryPath(), Write), file_(file) {}
+  const char* proxytype() const override { return "vkdemo-checked"; }
+  size_t write(const void* data, size_t size) override {
+    file_.pwrite(data, size, m_pos);
+    m_pos += int64_t(size);
+    return size;
+  }
+  size_t pwrite(const void* data, size_t size, int64_t offset) override { return file_.pwrite(data, size, offset); }
+  size_t read(void* data, size_t size) override {
+    size_t n = file_.pread(data, size, m_pos);
+    m_pos += int64_t(n);
+    return n;
+  }
+  size_t pread(void* data, size_t size, int64_t offset) override { return file_.pread(data, size, offset); }
+  size_t size() const override { return size_t(file_.size()); }
+
+private:
+  OutputFile& file_;
+};
+
+namespace {
+
+// Holds stderr in a temporary file while a library that prints its own messages decodes. A
+// forked watchdog keeps the real stderr and waits for a word from us: should we die first
+// (abort, sanitizer report, signal), its end of the pipe closes without one and it copies what
+// was held to the real stderr, so a crash report is never swallowed.
+class StderrHold {
+public:
+  StderrHold() {
+    std::fflush(stderr);
+    capture_ = std::tmpfile();
+    if (!capture_) return;
+    int pipeFds[2];
+    saved_ = ::dup(STDERR_FILENO);
+    if (saved_ < 0 || ::pipe(pipeFds) != 0) {
+      abandon();
+      return;
+    }
+    pid_t pid = ::fork();
+    if (pid < 0) {
+      ::close(pipeFds[0]);
+      ::close(pipeFds[1]);
+      abandon();
+      return;
+    }
+    if (pid == 0) watch(pipeFds[0], pipeFds[1]);
+    ::close(pipeFds[0]);
+    word_ = pipeFds[1];
+    watchdog_ = pid;
+    ::dup2(::fileno(capture_), STDERR_FILENO);
+  }
+  ~StderrHold() { release(); }
+  bool holding() const { return watchdog_ > 0; }
+
+  // Gives stderr back and returns what was held, as one line.
+  std::string release() {
+    if (!holding()) return {};
+    std::fflush(stderr);
+    ::dup2(saved_, STDERR_FILENO);
+    ::close(saved_);
+    (void)!::write(word_, "k", 1);
+    ::close(word_);
+    ::waitpid(watchdog_, nullptr, 0);
+    watchdog_ = -1;
+    std::string text;
+    std::rewind(capture_);
+    for (int c; (c = std::fgetc(capture_)) != EOF;) text += c == '\n' ? ' ' : char(c);
+    std::fclose(capture_);
+    capture_ = nullptr;
+    while (!text.empty() && text.back() == ' ') text.pop_back();
+    return text;
+  }
+
+private:
+  void abandon() {
+    if (saved_ >= 0) ::close(saved_);
+    std::fclose(capture_);
+    capture_ = nullptr;
+  }
+  // The watchdog: async-signal-safe calls only (we forked a process that may have threads).
+  [[noreturn]] void watch(int in, int out) {
+    ::close(out);
+    for (int sig : {SIGINT, SIGTERM, SIGHUP}) ::signal(sig, SIG_IGN); // outlive a Ctrl-C to the group
+    char word;
+    ssize_t n;
+    while ((n = ::read(in, &word, 1)) < 0 && errno == EINTR) {
+    }
+    if (n != 1) {
+      char buffer[4096];
+      off_t at = 0;
+      for (ssize_t got; (got = ::pread(::fileno(capture_), buffer, sizeof buffer, at)) > 0; at += got)
+        (void)!::write(saved_, buffer, size_t(got));
+    }
+    ::_exit(0);
+  }
+  FILE* capture_ = nullptr;
+  int saved_ = -1, word_ = -1;
+  pid_t watchdog_ = -1;
+};
+
+} // namespace
+
+uint64_t decodeByteLimit(const DecodeLimits& limits) {
+  if (limits.maxBytes) return limits.maxBytes;
+  long pages = ::sysconf(_SC_PHYS_PAGES), pageSize = ::sysconf(_SC_PAGESIZE);
+  if (pages <= 0 || pageSize <= 0) return uint64_t(8) << 30;
+  return uint64_t(pages) * uint64_t(pageSize) / 2;
+}
+
+HeightField readHeightField(const std::string& path, Channel channel, const DecodeLimits& limits) {
+  // Only a regular file has an end: /dev/zero or a pipe would keep a format probe reading forever.
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0)
+    throw InputError(path + (errno == ENOENT ? std::string(": no such file") : ": cannot open (" + std::string(std::strerror(errno)) + ")"));
+  if (S_ISDIR(st.st_mode)) throw InputError(path + ": is a folder, not an image");
+  if (!S_ISREG(st.st_mode)) throw InputError(path + ": is not a regular file (a device, pipe or socket is not an image)");
   auto in = OIIO::ImageInput::open(path);
   if (!in) throw InputError(path + ": cannot read as an image (" + oiioError("unknown format") + ")");
   const OIIO::ImageSpec& spec = in->spec();
   if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
     throw InputError(path + ": image has zero size");
   if (spec.depth > 1) throw InputError(path + ": volume images are not height fields");
+
+  // What the header declares, checked in 64 bits before anything is allocated for it.
+  const uint64_t width = uint64_t(spec.width), height = uint64_t(spec.height), nc = uint64_t(spec.nchannels);
+  const uint64_t texels = width * height; // both below 2^31
+  const std::string declared = std::to_string(spec.width) + "x" + std::to_string(spec.height);
+  if (texels > limits.maxTexels)
+    throw InputError(path + ": declares " + declared + " = " + std::to_string(texels) + " texels, more than the limit of " +
+                     std::to_string(limits.maxTexels) + " (raise it with --max-texels)");
+  // Read in bands of rows so a large image needs only its height field plus a small buffer.
+  // Tiled files (every mip-mapped EXR, many TIFFs) must be read by tiles: OpenImageIO 2.4 dies
+  // with SIGFPE in read_scanlines on them. A tiled band is whole tile rows over the full width;
+  // only the last one may end inside a tile row.
+  const bool tiled = spec.tile_width > 0 && spec.tile_height > 0;
+  const uint64_t rowFloats = width * nc; // below 2^62
+  uint64_t band = std::max<uint64_t>(1, (uint64_t(1) << 22) / rowFloats);
+  if (tiled) band = std::max<uint64_t>(1, band / uint64_t(spec.tile_height)) * uint64_t(spec.tile_height);
+  band = std::min(band, height);
+  uint64_t bandBytes = 0, tileBytes = 0, bytes = 0;
+  bool fits = multiply(band * 4, rowFloats, bandBytes) && multiply(texels, 4, bytes) &&
+              !__builtin_add_overflow(bytes, bandBytes, &bytes);
+  if (fits && tiled) // the reader holds at least a tile of every channel
+    fits = multiply(uint64_t(spec.tile_width) * uint64_t(spec.tile_height), nc * 4, tileBytes) &&
+           !__builtin_add_overflow(bytes, tileBytes, &bytes);
+  const uint64_t byteLimit = decodeByteLimit(limits);
+  if (!fits || bytes > byteLimit)
+    throw InputError(path + ": declares " + declared + " texels of " + std::to_string(nc) + " channel(s): decoding needs " +
+                     (fits ? bytesText(bytes) : std::string("more than 2^64 bytes")) + ", more than the limit of " +
+                     bytesText(byteLimit) + (limits.maxBytes ? "" : ", half of this machine's memory") +
+                     " (raise it with --max-memory)");
 
   HeightField field;
   field.width = spec.width;
@@ -37,12 +204,12 @@ HeightField readHeightField(const std::string& path, Channel channel) {
                              spec.format.basetype == OIIO::TypeDesc::DOUBLE
                          ? 32
                          : static_cast<int>(spec.format.size() * 8);
-  field.h.resize(size_t(spec.width) * spec.height);
+  field.h.resize(texels);
 
-  const int nc = spec.nchannels;
-  int alpha = spec.alpha_channel >= 0 ? spec.alpha_channel : (nc == 2 || nc == 4 ? nc - 1 : -1);
-  int colour = (alpha >= 0 ? nc - 1 : nc); // channels that carry colour or grey
-  int pick = -1;                            // a single channel, or -1 for luminance
+  const int channels = spec.nchannels;
+  int alpha = spec.alpha_channel >= 0 ? spec.alpha_channel : (channels == 2 || channels == 4 ? channels - 1 : -1);
+  int colour = (alpha >= 0 ? channels - 1 : channels); // channels that carry colour or grey
+  int pick = -1;                                        // a single channel, or -1 for luminance
   switch (channel) {
   case Channel::Luma: pick = colour >= 3 ? -1 : 0; break;
   case Channel::R: pick = 0; break;
@@ -57,34 +224,40 @@ HeightField readHeightField(const std::string& path, Channel channel) {
     break;
   }
 
-  // Read in bands of rows so a large image needs only its height field plus a small buffer.
-  // Tiled files (every mip-mapped EXR, many TIFFs) must be read by tiles: OpenImageIO 2.4 dies
-  // with SIGFPE in read_scanlines on them. A tiled band is whole tile rows over the full width;
-  // only the last one may end inside a tile row.
-  const bool tiled = spec.tile_width > 0 && spec.tile_height > 0;
-  int band = std::max(1, (1 << 22) / (spec.width * nc));
-  if (tiled) band = std::max(1, band / spec.tile_height) * spec.tile_height;
-  std::vector<float> rows(size_t(band) * spec.width * nc);
-  for (int y0 = 0; y0 < spec.height; y0 += band) {
-    int y1 = std::min(spec.height, y0 + band);
+  std::vector<float> rows(band * rowFloats);
+  for (int y0 = 0; y0 < spec.height; y0 += int(band)) {
+    int y1 = int(std::min<uint64_t>(height, uint64_t(y0) + band));
     bool ok = tiled ? in->read_tiles(0, 0, spec.x, spec.x + spec.width, spec.y + y0, spec.y + y1, spec.z,
-                                     spec.z + std::max(1, spec.depth), 0, nc, OIIO::TypeDesc::FLOAT, rows.data())
-                    : in->read_scanlines(0, 0, y0 + spec.y, y1 + spec.y, 0, 0, nc, OIIO::TypeDesc::FLOAT, rows.data());
+                                     spec.z + std::max(1, spec.depth), 0, channels, OIIO::TypeDesc::FLOAT, rows.data())
+                    : in->read_scanlines(0, 0, y0 + spec.y, y1 + spec.y, 0, 0, channels, OIIO::TypeDesc::FLOAT, rows.data());
     if (!ok) throw InputError(path + ": truncated or corrupt image data (" + oiioError("read failed") + ")");
-    float* dst = field.h.data() + size_t(y0) * spec.width;
-    size_t count = size_t(y1 - y0) * spec.width;
+    float* dst = field.h.data() + size_t(y0) * width;
+    size_t count = size_t(y1 - y0) * width;
     for (size_t i = 0; i < count; ++i) {
       const float* p = &rows[i * nc];
       dst[i] = pick >= 0 ? p[pick] : 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2];
       // A NaN or infinite height has no gradient: it would turn its neighbours' normals into NaN,
       // which no encoding can store (the float-to-integer conversion of NaN is undefined).
       if (!std::isfinite(dst[i]))
-        throw InputError(path + ": height is not a finite number at (" + std::to_string(i % spec.width) + ", " +
-                         std::to_string(y0 + i / spec.width) + ")");
+        throw InputError(path + ": height is not a finite number at (" + std::to_string(i % width) + ", " +
+                         std::to_string(y0 + i / width) + ")");
     }
   }
   in->close();
   return field;
+}
+
+HeightField readHeightFieldOneLine(const std::string& path, Channel channel, const DecodeLimits& limits) {
+  StderrHold hold;
+  if (!hold.holding()) return readHeightField(path, channel, limits);
+  try {
+    HeightField field = readHeightField(path, channel, limits);
+    if (std::string text = hold.release(); !text.empty()) std::fprintf(stderr, "%s\n", text.c_str());
+    return field;
+  } catch (const InputError& e) {
+    std::string text = hold.release();
+    throw InputError(text.empty() ? std::string(e.what()) : std::string(e.what()) + ": " + text);
+  }
 }
 
 void checkOutputPath(const std::string& path) {
@@ -95,44 +268,50 @@ void checkOutputPath(const std::string& path) {
   if (p.extension().empty()) throw InputError(path + ": no file extension, so no image format (use .png, .exr, .tif ...)");
   auto out = OIIO::ImageOutput::create(path);
   if (!out) throw InputError(path + ": no image format writes '" + p.extension().string() + "' files (use .png, .exr, .tif ...)");
+  // A writer that opens the file itself (SGI, FITS, HEIF, ...) would keep its write errors to itself.
+  // OpenImageIO 2.4's IFF writer claims IOProxy support but sends only its header through one.
+  if (!out->supports("ioproxy") || std::string(out->format_name()) == "iff")
+    throw InputError(path + ": vkdemo cannot check writes of " + out->format_name() + " files (use .png, .exr, .tif ...)");
 }
 
 ImageFileWriter::ImageFileWriter(const std::string& path, int width, int height, int channels, OIIO::TypeDesc format)
-    : path_(path), format_(format), width_(width), channels_(channels) {
+    : path_(path), format_(format) {
   checkOutputPath(path);
-  fs::path p(path);
-  // Same folder (so rename is atomic), same extension (so the writer picks the same format).
-  tempPath_ = (p.parent_path() / ("." + p.stem().string() + ".tmp" + std::to_string(getpid()) + p.extension().string()))
-                  .string();
   out_ = OIIO::ImageOutput::create(path);
   if (!out_) throw InputError(path + ": " + oiioError("no writer for this extension"));
+  // Members built so far are destroyed if anything below throws: no temporary file outlives it.
+  file_ = std::make_unique<OutputFile>(path);
+  proxy_ = std::make_unique<CheckedProxy>(*file_);
   OIIO::ImageSpec spec(width, height, channels, format);
   if (channels == 4) spec.alpha_channel = 3;
   // Fast zlib level: PNGs of normal maps gain little from harder compression and cost seconds.
   spec.attribute("png:compressionLevel", 1);
   spec.attribute("compression", "zip");
-  if (!out_->open(tempPath_, spec)) throw InputError(path + ": cannot write (" + out_->geterror() + ")");
+  if (!out_->set_ioproxy(proxy_.get()) || !out_->open(file_->temporaryPath(), spec)) fail(out_->geterror());
 }
 
 ImageFileWriter::~ImageFileWriter() {
-  if (!committed_) {
-    if (out_) out_->close();
-    std::error_code ec;
-    fs::remove(tempPath_, ec);
-  }
+  // Uncommitted: the writer finishes into the proxy, then the OutputFile removes the file.
+  if (out_) out_->close();
+  out_.reset();
+}
+
+void ImageFileWriter::fail(const std::string& oiioMessage) {
+  // The OS error, when there was one, is the cause; the writer's words are its consequence.
+  if (file_ && file_->failed()) throw InputError(file_->errorMessage());
+  throw InputError(path_ + ": cannot write (" + (oiioMessage.empty() ? std::string("unknown error") : oiioMessage) + ")");
 }
 
 void ImageFileWriter::writeRows(int y0, int y1, const void* data, size_t pixelStride) {
-  if (!out_->write_scanlines(y0, y1, 0, format_, data, pixelStride))
-    throw InputError(path_ + ": write failed (" + out_->geterror() + ")");
+  if (!out_->write_scanlines(y0, y1, 0, format_, data, pixelStride) || file_->failed()) fail(out_->geterror());
 }
 
 void ImageFileWriter::commit() {
-  if (!out_->close()) throw InputError(path_ + ": write failed (" + out_->geterror() + ")");
-  std::error_code ec;
-  fs::rename(tempPath_, path_, ec);
-  if (ec) throw InputError(path_ + ": cannot rename the finished file into place (" + ec.message() + ")");
-  committed_ = true;
+  bool closed = out_->close();
+  std::string message = out_->geterror();
+  out_.reset();
+  if (!closed || file_->failed()) fail(message);
+  file_->commit();
 }
 
 bool isFloatImageFormat(const std::string& path) {

@@ -1,6 +1,6 @@
 // Reading height images and writing images through OpenImageIO, with errors that name the file.
-// Outputs are written to a temporary name beside the target and renamed on success, so a
-// failure never leaves a half-written file.
+// Inputs are checked before anything is allocated for them (DecodeLimits). Outputs go through
+// OutputFile (core/output_file.h): every byte checked, renamed into place when complete.
 #pragma once
 #include "core/heightfield.h"
 
@@ -19,15 +19,36 @@ struct InputError : std::runtime_error {
 
 enum class Channel { Luma, R, G, B, A };
 
-// Any format OpenImageIO reads. Grey images are heights directly; colour images by Rec. 709
-// luminance of the stored values, or one chosen channel. Keeps 16-bit and float precision.
-HeightField readHeightField(const std::string& path, Channel channel = Channel::Luma);
+// What an input may declare before anything is allocated for it: a few bytes of header can
+// claim terabytes. The memory counted is the height field (4 bytes a texel) plus the decoding
+// buffers (a band of rows or tiles, every channel as float).
+struct DecodeLimits {
+  uint64_t maxTexels = uint64_t(1) << 30; // 32768 x 32768
+  uint64_t maxBytes = 0;                  // 0: half of this machine's physical memory
+};
+// maxBytes resolved: half of the physical memory (8 GiB where it cannot be read).
+uint64_t decodeByteLimit(const DecodeLimits& limits);
 
-// Checks, before any work, that `path` can be written: its folder exists and some OpenImageIO
-// plugin writes its extension. Throws InputError otherwise.
+// Any format OpenImageIO reads, from a regular file. Grey images are heights directly; colour
+// images by Rec. 709 luminance of the stored values, or one chosen channel. Keeps 16-bit and
+// float precision. Throws InputError naming the file and the problem.
+HeightField readHeightField(const std::string& path, Channel channel = Channel::Luma, const DecodeLimits& limits = {});
+
+// readHeightField with what the decoding libraries print folded into the one error line (libpng
+// prints its own "libpng error: ..." before a read fails). Should the process die while stderr
+// is held (an abort, a sanitizer report), what was held is passed on to the real stderr.
+HeightField readHeightFieldOneLine(const std::string& path, Channel channel = Channel::Luma,
+                                   const DecodeLimits& limits = {});
+
+// Checks, before any work, that `path` can be written: its folder exists and an OpenImageIO
+// plugin that writes through vkdemo's checked file writes its extension. Throws InputError otherwise.
 void checkOutputPath(const std::string& path);
 
-// Streams rows into `path`.tmp, renames on commit(); the destructor removes an uncommitted file.
+class OutputFile;
+class CheckedProxy;
+
+// Streams rows into a temporary file (OutputFile), renamed into place by commit(); a failure
+// at any step, or destruction before commit(), leaves no file and the target untouched.
 class ImageFileWriter {
 public:
   ImageFileWriter(const std::string& path, int width, int height, int channels, OIIO::TypeDesc format);
@@ -39,11 +60,13 @@ public:
   void commit();
 
 private:
-  std::string path_, tempPath_;
+  [[noreturn]] void fail(const std::string& oiioMessage);
+  std::string path_;
   OIIO::TypeDesc format_;
-  int width_, channels_;
+  // Destroyed in reverse: the writer closes through the proxy before the file goes.
+  std::unique_ptr<OutputFile> file_;
+  std::unique_ptr<CheckedProxy> proxy_;
   std::unique_ptr<OIIO::ImageOutput> out_;
-  bool committed_ = false;
 };
 
 // .exr, .hdr, .pfm: formats that store linear floating-point values.

@@ -1,5 +1,6 @@
 #include "gpu/normalmap_pass.h"
 
+#include "core/image_io.h"
 #include "shared.h"
 
 #include <algorithm>
@@ -204,7 +205,7 @@ NormalMapStats computeNormalMapGpu(const Context& ctx, NormalMapPass& pass, cons
                                    const std::function<void(int, int, const void*)>& sink, size_t maxBandBytes) {
   const size_t limit = normalMapBandLimit(ctx, maxBandBytes);
   if (field.width > normalMapMaxWidth(limit, encoding))
-    throw std::runtime_error("image is " + std::to_string(field.width) + " texels wide: one row with its halo exceeds a " +
+    throw InputError("image is " + std::to_string(field.width) + " texels wide: one row with its halo exceeds a " +
                              std::to_string(limit) + "-byte band (at most " +
                              std::to_string(normalMapMaxWidth(limit, encoding)) + " texels wide)");
   const size_t outRowBytes = size_t(field.width) * bytesPerTexel(encoding);
