@@ -4,11 +4,15 @@ include(GoogleTest)
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(vkdemo_tests ${TEST_SOURCES})
 target_link_libraries(vkdemo_tests PRIVATE vkdemo_gpu GTest::gtest GTest::gtest_main)
+# Preloaded into vkdemo by the fault tests: failures no file system gives on demand.
+add_library(vkdemo_fault_shim SHARED shim/fault_shim.cpp)
+target_link_libraries(vkdemo_fault_shim PRIVATE ${CMAKE_DL_LIBS})
 target_compile_definitions(vkdemo_tests PRIVATE
   VKDEMO_BINARY="$<TARGET_FILE:vkdemo>"
+  VKDEMO_FAULT_SHIM="$<TARGET_FILE:vkdemo_fault_shim>"
   VKDEMO_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   VKDEMO_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
-add_dependencies(vkdemo_tests vkdemo)
+add_dependencies(vkdemo_tests vkdemo vkdemo_fault_shim)
 
 # Every test runs on lavapipe's CPU device with validation on (tests call the program or the
 # library with validation enabled; see tests/test_util.h). XDG_RUNTIME_DIR keeps the loader quiet.

@@ -1,0 +1,278 @@
+// Nothing lost, nothing silent: the binary under write faults, hostile images, non-finite
+// options and signals. Each case failed before vkdemo checked for it.
+#include "crafted_images.h"
+#include "process_util.h"
+#include "test_util.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sys/stat.h>
+
+using namespace vkdemo::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Every format vkdemo writes: those whose OpenImageIO writer goes through a checked file.
+const char* const kOutputFormats[] = {"png", "bmp", "jpg", "tif", "exr", "hdr", "tga", "ppm", "webp", "dpx", "jp2", "gif"};
+
+void writeBytes(const std::string& path, const std::string& bytes) {
+  std::ofstream(path, std::ios::binary).write(bytes.data(), std::streamsize(bytes.size()));
+}
+
+// Heights with no structure, as a 16-bit PNG: its normal map compresses badly in every format,
+// so any output passes a small file-size limit.
+void writeNoiseHeights(const std::string& path, int size) {
+  std::vector<uint16_t> h(size_t(size) * size);
+  uint32_t seed = 7;
+  for (auto& v : h) v = uint16_t((seed = seed * 1664525u + 1013904223u) >> 16);
+  auto out = OIIO::ImageOutput::create(path);
+  ASSERT_TRUE(out && out->open(path, OIIO::ImageSpec(size, size, 1, OIIO::TypeDesc::UINT16)));
+  ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT16, h.data()));
+  out->close();
+}
+
+void writeFloatTiff(const std::string& path, int w, int h, const std::vector<float>& v) {
+  auto out = OIIO::ImageOutput::create(path);
+  ASSERT_TRUE(out && out->open(path, OIIO::ImageSpec(w, h, 1, OIIO::TypeDesc::FLOAT)));
+  ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, v.data()));
+  out->close();
+}
+
+std::string describe(const std::vector<std::string>& args) {
+  std::string s;
+  for (const auto& a : args) s += a + " ";
+  return s;
+}
+
+// One line, "vkdemo: " and the named thing in it, a failing exit (not a signal, not a hang).
+void expectOneLineFailure(const FaultRun& r, const std::string& mentions, const std::string& what) {
+  EXPECT_FALSE(r.timedOut) << what << ": hung";
+  EXPECT_EQ(r.signal, 0) << what << ": died of signal " << r.signal << "\n" << r.err;
+  EXPECT_GT(r.exitCode, 0) << what << "\n" << r.err;
+  EXPECT_EQ(r.errLines().size(), 1u) << what << "\n" << r.err;
+  EXPECT_EQ(r.err.rfind("vkdemo: ", 0), 0u) << what << ": " << r.err;
+  EXPECT_NE(r.err.find(mentions), std::string::npos) << what << ": should say '" << mentions << "': " << r.err;
+  EXPECT_EQ(r.out.find("wrote"), std::string::npos) << what << ": claims success: " << r.out;
+}
+
+// The folder holds exactly `expected` (names, hidden temporaries included), and `keep` (if
+// given) still has the contents `keepBytes` it had before the run.
+void expectFolder(const TempDir& dir, const std::vector<std::string>& expected, const std::string& what) {
+  EXPECT_EQ(dir.entries(), expected) << what << ": a temporary or partial file was left";
+}
+
+} // namespace
+
+// Why 1: on a full disk (writes fail with EFBIG past the limit, or from the first byte) every
+// format fails with the file and the OS error named, no temporary file left, and the earlier
+// file of that name untouched.
+TEST(WriteFaults, EveryOutputFormatReportsAFailedWrite) {
+  TempDir dir;
+  writeNoiseHeights(dir.path("h.png"), 128);
+  for (const char* ext : kOutputFormats) {
+    const std::string target = dir.path(std::string("n.") + ext);
+    writeBytes(target, "earlier contents");
+    const auto before = dir.entries();
+    for (long limit : {8L << 10, 0L}) {
+      std::vector<std::string> args = {"normals", dir.path("h.png"), "-o", target, "--cpu", "--bits", "8"};
+      std::string what = std::string(ext) + " with writes failing past " + std::to_string(limit) + " bytes";
+      FaultRun r = runVkdemoWith(args, {.fileSizeLimit = limit});
+      expectOneLineFailure(r, target + ": cannot write (File too large)", what);
+      expectFolder(dir, before, what);
+      EXPECT_EQ(readWhole(target), "earlier contents") << what;
+    }
+    fs::remove(target);
+    // And without the fault, it is written: the failure above was the fault's.
+    FaultRun ok = runVkdemoWith({"normals", dir.path("h.png"), "-o", target, "--cpu", "--bits", "8"});
+    EXPECT_EQ(ok.exitCode, 0) << ext << ": " << ok.err;
+    EXPECT_GT(fs::file_size(target), uintmax_t(8 << 10)) << ext << ": too small to meet the limit above";
+    fs::remove(target);
+  }
+}
+
+// Why 1: renders and `vkdemo material` write through the same checked file.
+TEST(WriteFaults, RenderAndMaterialReportAFailedWrite) {
+  TempDir dir;
+  const std::vector<std::vector<std::string>> runs = {
+      {"--mode", "normal", "--size", "160x90", "--texture-size", "64", "-o", dir.path("r.png")},
+      {"--mode", "pom", "--size", "160x90", "--texture-size", "64", "-o", dir.path("r.jpg")},
+      {"material", "--size", "64", "-o", dir.path("m.png")},
+      {"material", "--size", "64", "-o", dir.path("m.exr")},
+  };
+  for (const auto& args : runs) {
+    FaultRun r = runVkdemoWith(args, {.fileSizeLimit = 1024});
+    expectOneLineFailure(r, "cannot write (File too large)", describe(args));
+    EXPECT_NE(r.err.find(dir.path("")), std::string::npos) << r.err;
+    expectFolder(dir, {}, describe(args));
+  }
+}
+
+// Why 1: a rename that fails (the target is a folder with files in it) and a flush to disk
+// that fails (fsync returning EIO, from the shim) are reported too, leaving nothing behind.
+TEST(WriteFaults, FailedRenameAndFsyncAreReported) {
+  TempDir dir;
+  writeNoiseHeights(dir.path("h.png"), 32);
+  fs::create_directories(dir.path("taken.png"));
+  writeBytes(dir.path("taken.png/inside"), "x");
+  auto before = dir.entries();
+  FaultRun rename = runVkdemoWith({"normals", dir.path("h.png"), "-o", dir.path("taken.png"), "--cpu"});
+  expectOneLineFailure(rename, dir.path("taken.png") + ": cannot rename the finished file into place", "rename");
+  expectFolder(dir, before, "rename");
+
+  Faults eio{.env = {"LD_PRELOAD=" VKDEMO_FAULT_SHIM, "VKDEMO_SHIM_FSYNC_EIO=1"}};
+  FaultRun fsync = runVkdemoWith({"normals", dir.path("h.png"), "-o", dir.path("n.tif"), "--cpu"}, eio);
+  expectOneLineFailure(fsync, dir.path("n.tif") + ": cannot flush it to disk (Input/output error)", "fsync");
+  expectFolder(dir, before, "fsync");
+}
+
+// Why 2 and 3: headers that declare more than the machine can hold, or whose sizes overflow
+// 32-bit arithmetic, are refused before anything is allocated, naming the file and why.
+TEST(HostileImages, DeclaredSizesAreCheckedBeforeDecoding) {
+  TempDir dir;
+  // 16777216 x 1 texels of 256 channels: (1 << 22) / (width * channels) was a division by 0.
+  writeBytes(dir.path("channels.tif"), craftTiff(16777216, 1, 256, 8, false, std::string(64, '\0')));
+  // 1073741824 x 4 floats in 150 bytes: 16 GiB allocated, then death inside the decoder.
+  writeBytes(dir.path("tall.tif"), craftTiff(1073741824, 4, 1, 32, true, std::string(16, '\0')));
+  writeBytes(dir.path("huge.png"), craftPngHeader(100000, 100000));
+  EXPECT_LT(fs::file_size(dir.path("channels.tif")), 1300u);
+  EXPECT_LT(fs::file_size(dir.path("tall.tif")), 200u);
+  const struct {
+    std::string file, says;
+  } cases[] = {
+      {"channels.tif", "channels.tif: declares 16777216x1 texels of 256 channel(s): decoding needs 16.1 GiB"},
+      {"tall.tif", "tall.tif: declares 1073741824x4 = 4294967296 texels, more than the limit of 1073741824"},
+      {"huge.png", "huge.png: declares 100000x100000 = 10000000000 texels, more than the limit"},
+  };
+  for (const auto& c : cases) {
+    FaultRun r = runVkdemoWith({"normals", dir.path(c.file), "-o", dir.path("out.png"), "--cpu"}, {.timeoutSeconds = 30});
+    expectOneLineFailure(r, c.says, c.file);
+  }
+  // The limits are options: a small one refuses an ordinary image, and says so.
+  writeNoiseHeights(dir.path("small.png"), 64);
+  FaultRun texels = runVkdemoWith({"normals", dir.path("small.png"), "-o", dir.path("o.png"), "--cpu", "--max-texels", "4000"});
+  expectOneLineFailure(texels, "small.png: declares 64x64 = 4096 texels, more than the limit of 4000 (raise it with --max-texels)",
+                       "--max-texels");
+  FaultRun memory =
+      runVkdemoWith({"normals", dir.path("small.png"), "-o", dir.path("o.png"), "--cpu", "--max-memory", "0.00001"});
+  expectOneLineFailure(memory, "more than the limit of 10737 bytes (raise it with --max-memory)", "--max-memory");
+  EXPECT_EQ(runVkdemoWith({"normals", dir.path("small.png"), "-o", dir.path("o.png"), "--cpu", "--max-texels", "4096"}).exitCode, 0);
+}
+
+// Why 5: devices and pipes have no end; the input must be a regular file.
+TEST(HostileImages, OnlyRegularFilesAreRead) {
+  TempDir dir;
+  ASSERT_EQ(::mkfifo(dir.path("fifo").c_str(), 0600), 0);
+  for (const std::string& input : std::vector<std::string>{"/dev/zero", "/dev/urandom", dir.path("fifo")}) {
+    FaultRun r = runVkdemoWith({"normals", input, "-o", dir.path("out.png"), "--cpu"}, {.timeoutSeconds = 30});
+    expectOneLineFailure(r, input + ": is not a regular file", input);
+  }
+}
+
+// Why 4: a crash while stderr is held for the decoder's messages still reaches the real stderr.
+TEST(HostileImages, CrashOutputDuringDecodingIsNotSwallowed) {
+  TempDir dir;
+  writeNoiseHeights(dir.path("h.png"), 16);
+  Faults crash{.env = {"LD_PRELOAD=" VKDEMO_FAULT_SHIM, "VKDEMO_SHIM_ABORT_IN_DECODE=1"}};
+  FaultRun r = runVkdemoWith({"normals", dir.path("h.png"), "-o", dir.path("out.png"), "--cpu"}, crash);
+  EXPECT_EQ(r.signal, SIGABRT) << r.err;
+  EXPECT_NE(r.err.find("fault shim: the decoder crashed here"), std::string::npos) << "stderr: '" << r.err << "'";
+}
+
+// Why 9: a finite height step so steep that its normal overflows float arithmetic is refused
+// with the texel named, on the GPU as on the CPU (it used to write (128,128,128), a zero normal).
+TEST(HostileImages, OverflowingGradientIsRefusedWithTheTexel) {
+  TempDir dir;
+  const int W = 16, H = 8;
+  std::vector<float> h(W * H, 0.0f);
+  for (int y = 0; y < H; ++y)
+    for (int x = 9; x < W; ++x) h[y * W + x] = 1e20f;
+  writeFloatTiff(dir.path("cliff.tif"), W, H, h);
+  for (bool cpu : {true, false}) {
+    std::vector<std::string> args = {"normals", dir.path("cliff.tif"), "-o", dir.path("n.png"), "--wrap", "clamp"};
+    if (cpu) args.push_back("--cpu");
+    FaultRun r = runVkdemoWith(args);
+    // Texel (7, 0): central4 reaches two texels right, so the cliff at x = 9 shows there first.
+    expectOneLineFailure(r, "cliff.tif: the height step at texel (7, 0) is too steep for strength 8", describe(args));
+    expectFolder(dir, {"cliff.tif"}, describe(args));
+  }
+}
+
+// Why 6 and 10: NaN and infinity fail every option's check with its name and range; azimuths
+// may wrap but must be finite; bad values are answered in a short line.
+TEST(OptionChecks, NonFiniteAndOutOfRangeNumbersAreRefused) {
+  TempDir dir;
+  writeNoiseHeights(dir.path("h.png"), 16);
+  const std::string h = dir.path("h.png"), out = dir.path("n.png");
+  const struct {
+    std::vector<std::string> args;
+    std::string says;
+  } cases[] = {
+      {{"--camera", "25,nan,4.6"}, "--camera: elevation must be a finite number in (-90, 90), not nan"},
+      {{"--camera", "inf,28,4.6"}, "--camera: azimuth must be a finite number, not inf"},
+      {{"--camera", "25,28,nan"}, "--camera: distance must be a finite number in (0.1, 100), not nan"},
+      {{"--light", "-40,nan"}, "--light: elevation must be a finite number from -90 to 90, not nan"},
+      {{"--light", "-inf,35"}, "--light: azimuth must be a finite number, not -inf"},
+      {{"--height-scale", "nan"}, "--height-scale: must be a finite number from 0 to 1, not nan"},
+      {{"--edge-px", "nan"}, "--edge-px: must be a finite number from 0.5 to 1000, not nan"},
+      {{"--tess-level", "nan"}, "--tess-level: must be a finite number from 1 to 64, not nan"},
+      {{"--tess-level", "inf"}, "--tess-level: must be a finite number from 1 to 64, not inf"},
+      {{"--layers", "8,nan"}, "--layers: must be an integer from 1 to 256, not nan"},
+      {{"--texture-size", "1e9"}, "--texture-size: must be an integer from 16 to 8192, not 1e9"},
+      {{"--device", "-1"}, "--device: must be an integer from 0 to 2147483647, not -1"},
+      {{"normals", h, "-o", out, "--strength", "nan"}, "--strength: must be a finite number from 0.001 to 10000, not nan"},
+      {{"normals", h, "-o", out, "--filter", "laplace"}, "--filter: 'laplace' is not one of central, central4, scharr, sobel"},
+      {{"normals", h, "-o", out, "--max-texels", "nan"}, "--max-texels: must be an integer"},
+      {{"material", "--size", "inf"}, "--size: must be an integer from 16 to 8192, not inf"},
+  };
+  for (const auto& c : cases) {
+    FaultRun r = runVkdemoWith(c.args);
+    expectOneLineFailure(r, c.says, describe(c.args));
+    EXPECT_LT(r.err.size(), 160u) << r.err;
+  }
+  expectFolder(dir, {"h.png"}, "options");
+}
+
+// Why 7: SIGINT, SIGTERM and SIGHUP during a run remove the temporary file, leave the earlier
+// output alone, and end the process by that signal (a shell reports 128 + its number).
+TEST(Signals, InterruptedRunLeavesNoTemporaryFile) {
+  TempDir dir;
+  writeNoiseHeights(dir.path("h.png"), 1024);
+  const std::string target = dir.path("n.png");
+  writeBytes(target, "earlier contents");
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
+    bool sent = false;
+    Faults f;
+    // Once the temporary file exists: stop the run, signal it, let it go on to receive it.
+    f.watch = [&](pid_t pid) {
+      for (const auto& name : dir.entries())
+        if (name.find(".tmp") != std::string::npos) {
+          ::kill(pid, SIGSTOP);
+          ::kill(pid, sig);
+          ::kill(pid, SIGCONT);
+          return sent = true;
+        }
+      return false;
+    };
+    FaultRun r = runVkdemoWith({"normals", dir.path("h.png"), "-o", target, "--cpu", "--bits", "16"}, f);
+    ASSERT_TRUE(sent) << "the run ended before its temporary file was seen: " << r.out;
+    EXPECT_EQ(r.signal, sig) << r.err;
+    EXPECT_EQ(dir.entries(), (std::vector<std::string>{"h.png", "n.png"})) << "signal " << sig;
+    EXPECT_EQ(readWhole(target), "earlier contents");
+  }
+}
+
+// Why 8: the longest legal name (255 bytes) works; the temporary name is shortened to fit.
+TEST(OutputNames, LongestLegalNameIsWritten) {
+  TempDir dir;
+  writeNoiseHeights(dir.path("h.png"), 16);
+  for (size_t length : {250u, 255u}) {
+    const std::string name = std::string(length - 4, 'n') + ".png";
+    FaultRun r = runVkdemoWith({"normals", dir.path("h.png"), "-o", dir.path(name), "--cpu"});
+    EXPECT_EQ(r.exitCode, 0) << length << ": " << r.err;
+    EXPECT_EQ(dir.entries(), (std::vector<std::string>{"h.png", name}));
+    fs::remove(dir.path(name));
+  }
+}
