@@ -11,6 +11,16 @@ add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
 # Release builds keep assert() alive too: VK_CHECK never depends on it, but tests read better with it.
 string(REPLACE "-DNDEBUG" "" CMAKE_CXX_FLAGS_RELEASE "${CMAKE_CXX_FLAGS_RELEASE}")
 
+# CI's second build (.ci/run): AddressSanitizer and UndefinedBehaviorSanitizer on everything we
+# compile, every report fatal. Line tables only (-g1): enough for the reports' stack traces.
+option(VKDEMO_SANITIZE "Build with ASan + UBSan, errors fatal" OFF)
+if(VKDEMO_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g1)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+# libFuzzer targets (tests/fuzz, clang only); tests/fuzz/run.sh runs them.
+option(VKDEMO_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+
 find_package(Vulkan REQUIRED)
 find_package(glm REQUIRED)
 # OpenImageIO through pkg-config: Debian 12's CMake config for it names /usr/include/opencv4,
@@ -51,4 +61,7 @@ set_target_properties(vkdemo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
+endif()
+if(VKDEMO_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -2,10 +2,15 @@
 // declared sizes, hundreds of channels. Shared by the fault tests and the fuzz corpus.
 #pragma once
 #include <cstdint>
+#include <fstream>
 #include <string>
 #include <vector>
 
 namespace vkdemo::test {
+
+inline void writeBytes(const std::string& path, const std::string& bytes) {
+  std::ofstream(path, std::ios::binary).write(bytes.data(), std::streamsize(bytes.size()));
+}
 
 // A little-endian baseline TIFF: one strip, uncompressed, grey (MinIsBlack), `samples` channels
 // of `bits` bits (SampleFormat 3, IEEE float, when `floating`), followed by `data`.

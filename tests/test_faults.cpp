@@ -18,10 +18,6 @@ namespace {
 // Every format vkdemo writes: those whose OpenImageIO writer goes through a checked file.
 const char* const kOutputFormats[] = {"png", "bmp", "jpg", "tif", "exr", "hdr", "tga", "ppm", "webp", "dpx", "jp2", "gif"};
 
-void writeBytes(const std::string& path, const std::string& bytes) {
-  std::ofstream(path, std::ios::binary).write(bytes.data(), std::streamsize(bytes.size()));
-}
-
 // Heights with no structure, as a 16-bit PNG: its normal map compresses badly in every format,
 // so any output passes a small file-size limit.
 void writeNoiseHeights(const std::string& path, int size) {
@@ -157,7 +153,7 @@ TEST(HostileImages, DeclaredSizesAreCheckedBeforeDecoding) {
                        "--max-texels");
   FaultRun memory =
       runVkdemoWith({"normals", dir.path("small.png"), "-o", dir.path("o.png"), "--cpu", "--max-memory", "0.00001"});
-  expectOneLineFailure(memory, "more than the limit of 10737 bytes (raise it with --max-memory)", "--max-memory");
+  expectOneLineFailure(memory, "more than the limit of 10.5 KiB (raise it with --max-memory)", "--max-memory");
   EXPECT_EQ(runVkdemoWith({"normals", dir.path("small.png"), "-o", dir.path("o.png"), "--cpu", "--max-texels", "4096"}).exitCode, 0);
 }
 

@@ -54,7 +54,7 @@ void addDecodeLimitOptions(CLI::App& app, DecodeLimits& limits) {
   app.add_option_function<double>(
          "--max-memory", [&limits](double gib) { limits.maxBytes = uint64_t(gib * double(1u << 30)); },
          "Refuse input images whose decoding needs more than this many GiB (default: half of this machine's memory)")
-      ->check(numberIn({0.001, 1e6}));
+      ->check(numberIn({1e-6, 1e6}));
 }
 
 } // namespace vkdemo

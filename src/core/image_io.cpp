@@ -31,7 +31,9 @@ std::string oiioError(const std::string& fallback) {
 std::string bytesText(uint64_t bytes) {
   char text[32];
   if (bytes >= (uint64_t(1) << 30)) std::snprintf(text, sizeof text, "%.1f GiB", double(bytes) / double(1u << 30));
-  else std::snprintf(text, sizeof text, "%.1f MiB", double(bytes) / double(1u << 20));
+  else if (bytes >= (uint64_t(1) << 20)) std::snprintf(text, sizeof text, "%.1f MiB", double(bytes) / double(1u << 20));
+  else if (bytes >= 1024) std::snprintf(text, sizeof text, "%.1f KiB", double(bytes) / 1024.0);
+  else std::snprintf(text, sizeof text, "%llu bytes", static_cast<unsigned long long>(bytes));
   return text;
 }
 

@@ -1,0 +1,26 @@
+# libFuzzer targets, one folder each: tests/fuzz/NAME/fuzz_NAME.cpp, seeds in tests/fuzz/NAME/corpus/.
+# Run one with tests/fuzz/run.sh NAME SECONDS.
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "VKDEMO_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+endif()
+
+# The code under test is compiled again with coverage instrumentation, so the fuzzer is guided
+# by our branches (the image libraries are Debian's, uninstrumented).
+function(vkdemo_add_fuzzer name)
+  cmake_parse_arguments(F "" "" "SOURCES;LIBS" ${ARGN})
+  add_library(fuzz_${name}_code STATIC ${F_SOURCES})
+  target_compile_options(fuzz_${name}_code PRIVATE -fsanitize=fuzzer-no-link)
+  target_link_libraries(fuzz_${name}_code PUBLIC ${F_LIBS})
+  add_executable(fuzz_${name} ${CMAKE_CURRENT_SOURCE_DIR}/${name}/fuzz_${name}.cpp)
+  target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(fuzz_${name} PRIVATE fuzz_${name}_code)
+endfunction()
+
+vkdemo_add_fuzzer(image
+  SOURCES ${CMAKE_SOURCE_DIR}/src/core/image_io.cpp ${CMAKE_SOURCE_DIR}/src/core/output_file.cpp
+  LIBS vkdemo_core)
+# Writes the seed corpus (tests/fuzz/image/corpus/ was made by it).
+add_executable(fuzz_image_seeds image/make_seeds.cpp)
+target_include_directories(fuzz_image_seeds PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_link_libraries(fuzz_image_seeds PRIVATE vkdemo_core)
