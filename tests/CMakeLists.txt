@@ -9,6 +9,12 @@ target_link_libraries(vkdemo_tests PRIVATE vkdemo_gpu CLI11::CLI11 GTest::gtest 
 # Preloaded into vkdemo by the fault tests: failures no file system gives on demand.
 add_library(vkdemo_fault_shim SHARED shim/fault_shim.cpp)
 target_link_libraries(vkdemo_fault_shim PRIVATE ${CMAKE_DL_LIBS})
+# Keeps dlclose()d libraries mapped for LeakSanitizer (tests/sanitizers/keep_loaded.cpp). Built
+# without the sanitizers: it is preloaded into every process of the run, ctest and sh included.
+if(VKDEMO_SANITIZE)
+  add_library(vkdemo_keep_loaded SHARED ${CMAKE_SOURCE_DIR}/tests/sanitizers/keep_loaded.cpp)
+  set_target_properties(vkdemo_keep_loaded PROPERTIES COMPILE_OPTIONS "" LINK_OPTIONS "")
+endif()
 target_compile_definitions(vkdemo_tests PRIVATE
   VKDEMO_BINARY="$<TARGET_FILE:vkdemo>"
   VKDEMO_FAULT_SHIM="$<TARGET_FILE:vkdemo_fault_shim>"

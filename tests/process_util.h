@@ -3,6 +3,7 @@
 #pragma once
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstring>
@@ -65,7 +66,14 @@ inline FaultRun runVkdemoWith(const std::vector<std::string>& args, const Faults
   argv.push_back(nullptr);
   std::vector<std::string> envStrings;
   for (char** e = environ; *e; ++e) envStrings.push_back(*e);
-  envStrings.insert(envStrings.end(), faults.env.begin(), faults.env.end());
+  for (const std::string& add : faults.env) {
+    // A variable already set is replaced, except LD_PRELOAD, which gets the new library first.
+    std::string name = add.substr(0, add.find('=') + 1);
+    auto old = std::find_if(envStrings.begin(), envStrings.end(), [&](const std::string& e) { return e.rfind(name, 0) == 0; });
+    if (old == envStrings.end()) envStrings.push_back(add);
+    else if (name == "LD_PRELOAD=") *old = add + ":" + old->substr(name.size());
+    else *old = add;
+  }
   std::vector<char*> envp;
   for (auto& e : envStrings) envp.push_back(e.data());
   envp.push_back(nullptr);
