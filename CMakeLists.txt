@@ -15,7 +15,7 @@ string(REPLACE "-DNDEBUG" "" CMAKE_CXX_FLAGS_RELEASE "${CMAKE_CXX_FLAGS_RELEASE}
 # compile, every report fatal. Line tables only (-g1): enough for the reports' stack traces.
 option(VKDEMO_SANITIZE "Build with ASan + UBSan, errors fatal" OFF)
 if(VKDEMO_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g1)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g1 -O1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 # libFuzzer targets (tests/fuzz, clang only); tests/fuzz/run.sh runs them.

@@ -335,6 +335,9 @@ TEST(NormalsCli, WidestImageInDefaultBands) {
   writeImage(dir.path("wider.exr"), W + 1, H, 1, OIIO::TypeDesc::FLOAT, wider);
   expectCleanFailure(dir, {{"normals", dir.path("wider.exr"), "-o", dir.path("wider.png")}, "at most 838860 texels wide"},
                      dir.entries());
+  // The message names the file it is about.
+  RunResult named = runVkdemo({"normals", dir.path("wider.exr"), "-o", dir.path("wider.png")});
+  EXPECT_NE(named.err.find("wider.exr: image is 838861 texels wide"), std::string::npos) << named.err;
 }
 
 // The kernel benchmark times one band; a --size beyond it is refused up front, naming the largest.
