@@ -4,12 +4,24 @@ include(GoogleTest)
 
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(vkdemo_tests ${TEST_SOURCES})
-target_link_libraries(vkdemo_tests PRIVATE vkdemo_gpu TinyGLTF::TinyGLTF GTest::gtest GTest::gtest_main)
+# The one numeric-option rule is tested in process, without a command line around it.
+target_sources(vkdemo_tests PRIVATE ${CMAKE_SOURCE_DIR}/src/cli/option_checks.cpp)
+target_link_libraries(vkdemo_tests PRIVATE vkdemo_gpu CLI11::CLI11 TinyGLTF::TinyGLTF GTest::gtest GTest::gtest_main)
+# Preloaded into vkdemo by the fault tests: failures no file system gives on demand.
+add_library(vkdemo_fault_shim SHARED shim/fault_shim.cpp)
+target_link_libraries(vkdemo_fault_shim PRIVATE ${CMAKE_DL_LIBS})
+# Keeps dlclose()d libraries mapped for LeakSanitizer (tests/sanitizers/keep_loaded.cpp). Built
+# without the sanitizers: it is preloaded into every process of the run, ctest and sh included.
+if(VKDEMO_SANITIZE)
+  add_library(vkdemo_keep_loaded SHARED ${CMAKE_SOURCE_DIR}/tests/sanitizers/keep_loaded.cpp)
+  set_target_properties(vkdemo_keep_loaded PROPERTIES COMPILE_OPTIONS "" LINK_OPTIONS "")
+endif()
 target_compile_definitions(vkdemo_tests PRIVATE
   VKDEMO_BINARY="$<TARGET_FILE:vkdemo>"
+  VKDEMO_FAULT_SHIM="$<TARGET_FILE:vkdemo_fault_shim>"
   VKDEMO_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   VKDEMO_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
-add_dependencies(vkdemo_tests vkdemo)
+add_dependencies(vkdemo_tests vkdemo vkdemo_fault_shim)
 
 # Every test runs on lavapipe's CPU device with validation on (tests call the program or the
 # library with validation enabled; see tests/test_util.h). XDG_RUNTIME_DIR keeps the loader quiet.

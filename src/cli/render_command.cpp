@@ -1,5 +1,6 @@
 #include "cli/render_command.h"
 
+#include "cli/option_checks.h"
 #include "core/builtin_scene.h"
 #include "core/gltf_loader.h"
 #include "core/image_io.h"
@@ -58,27 +59,35 @@ void addRenderOptions(CLI::App& app, RenderOptions& o) {
   app.add_option("--height-scale", o.settings.heightScale,
                  "Relief depth D in world units, shared by every mode (built-in scene: the slab is 4 units wide and one "
                  "texture repeat covers 1 unit; default 0.025. Models: default 2% of the model's radius)")
-      ->check(CLI::Range(0.0f, 1e6f))
+      ->check(numberIn({0, 1e6}))
       ->each([&o](const std::string&) { o.heightScaleGiven = true; });
-  app.add_option("--light", o.light, "Light direction AZ,EL in degrees (default -40,35)")->delimiter(',')->expected(2);
+  app.add_option("--light", o.light, "Light direction AZ,EL in degrees (default -40,35)")
+      ->delimiter(',')
+      ->expected(2)
+      ->check(numberIn({.what = "azimuth"}, 0))
+      ->check(numberIn({.lo = -90, .hi = 90, .what = "elevation"}, 1));
   app.add_option("--camera", o.camera,
                  "Camera AZ,EL[,DIST]: degrees around and above the target, distance in world units. Azimuth 0, "
                  "elevation 0 looks from +Z toward -Z (glTF's front view). Default 25,28,4.6 on the built-in scene; "
                  "0,0 framing the whole model with --model")
       ->delimiter(',')
-      ->expected(2, 3);
+      ->expected(2, 3)
+      ->check(numberIn({.what = "azimuth"}, 0))
+      ->check(numberIn({.lo = -90, .hi = 90, .loOpen = true, .hiOpen = true, .what = "elevation"}, 1))
+      ->check(numberIn({.lo = 0, .hi = 1e7, .loOpen = true, .hiOpen = true, .what = "distance"}, 2));
   app.add_option("--layers", o.layers, "steep/pom: MIN,MAX layers, chosen by view angle (default 8,48)")
       ->delimiter(',')
-      ->expected(2);
+      ->expected(2)
+      ->check(numberIn({.lo = 1, .hi = 256, .integer = true}));
   app.add_flag("--shadows", o.settings.shadows, "pom: self-shadowing by marching the relief toward the light");
   app.add_option("--tess-level", o.settings.tessLevel, "displacement: fixed tessellation level (default: adaptive)")
-      ->check(CLI::Range(1.0f, 64.0f));
+      ->check(numberIn({1, 64}));
   app.add_option("--edge-px", o.settings.edgePx, "displacement, adaptive: target edge length in pixels")
       ->capture_default_str()
-      ->check(CLI::Range(0.5f, 1000.0f));
+      ->check(numberIn({0.5, 1000}));
   app.add_option("--texture-size", o.textureSize, "Texels per side of the built-in scene's procedural material")
       ->capture_default_str()
-      ->check(CLI::Range(16, 8192));
+      ->check(numberIn({16, 8192, false, false, true}));
   app.add_flag("--no-tessellation", o.noTessellation,
                "Behave as on a device without tessellation shaders (displacement then reports it)");
   addDeviceOptions(app, o.device);
@@ -94,24 +103,20 @@ void resolveRenderOptions(RenderOptions& o, uint32_t& width, uint32_t& height) {
   if (width == 0 || height == 0) throw std::runtime_error("--size " + o.size + ": width and height must be at least 1");
   if (o.mode == "compare" && (width < 2 || height < 2))
     throw std::runtime_error("--size " + o.size + ": compare needs at least 2x2");
-  if (!o.light.empty()) {
-    if (o.light[1] < -90 || o.light[1] > 90) throw std::runtime_error("--light: elevation must be within [-90, 90]");
-    o.settings.view.light = {o.light[0], o.light[1]};
-  }
+  // Each number was range-checked as it was parsed (addRenderOptions).
+  if (!o.light.empty()) o.settings.view.light = {o.light[0], o.light[1]};
   if (!o.camera.empty()) {
     if (o.camera.size() < 2) throw std::runtime_error("--camera: expected AZ,EL or AZ,EL,DIST");
-    if (o.camera[1] <= -90 || o.camera[1] >= 90) throw std::runtime_error("--camera: elevation must be within (-90, 90)");
+    // The built-in scene is a few units across: its distance stays within (0.1, 100).
     if (o.camera.size() == 3 && o.model.empty() && !(o.camera[2] > 0.1f && o.camera[2] < 100.0f))
-      throw std::runtime_error("--camera: distance must be within (0.1, 100) world units");
-    if (o.camera.size() == 3 && !(o.camera[2] > 0.0f && std::isfinite(o.camera[2])))
-      throw std::runtime_error("--camera: distance must be a positive number of world units");
+      throw std::runtime_error("--camera: distance must be within (0.1, 100) world units on the built-in scene, not " +
+                               std::to_string(o.camera[2]));
     o.settings.view.camera.x = o.camera[0];
     o.settings.view.camera.y = o.camera[1];
     if (o.camera.size() == 3) o.settings.view.camera.z = o.camera[2];
   }
   if (!o.layers.empty()) {
-    if (!(o.layers[0] >= 1 && o.layers[1] >= o.layers[0] && o.layers[1] <= 256))
-      throw std::runtime_error("--layers: need 1 <= MIN <= MAX <= 256");
+    if (o.layers[1] < o.layers[0]) throw std::runtime_error("--layers: need MIN <= MAX");
     o.settings.layers = {o.layers[0], o.layers[1]};
   }
   for (int c = 0; c < kDebugChannelCount; ++c)
