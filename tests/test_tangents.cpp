@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <set>
 #include <stdexcept>
+#include <ostream>
 #include <string>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -67,6 +68,15 @@ Mesh jitteredPlane(int n, glm::vec3 axisX, glm::vec3 axisZ, UvOf uvOf) {
     }
   return m;
 }
+
+} // namespace
+
+// gtest prints parameters through this (found by argument-dependent lookup).
+namespace vkdemo {
+void PrintTo(TangentMethod method, std::ostream* os) { *os << toString(method); }
+} // namespace vkdemo
+
+namespace {
 
 // Every test that both methods must pass runs once per method.
 class TangentMethods : public ::testing::TestWithParam<TangentMethod> {};
