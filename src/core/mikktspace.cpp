@@ -23,7 +23,7 @@
 // Texcoords enter as (s, 1 − t): MikkTSpace is defined with v up the image and glTF's t grows
 // down, so the group's sign is glTF's w with bitangent = w·cross(N, T) toward −t.
 //
-// Deliberate differences: sums and angles are in double (the reference: float, Blender 3.4 an
+// Deliberate differences: sums and angles are in double (the reference: float, Blender an
 // approximate acos), which moves results by about 1e-5°. Where the reference leaves a corner at
 // its placeholder frame (1, 0, 0), w = −1 (a "group with any" face that no group reached, or a
 // group whose tangents cancel), this copies the first frame at the same welded vertex, else
