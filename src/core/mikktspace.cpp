@@ -25,9 +25,10 @@
 //
 // Deliberate differences: sums and angles are in double (the reference: float, Blender an
 // approximate acos), which moves results by about 1e-5°. Where the reference leaves a corner at
-// its placeholder frame (1, 0, 0), w = −1 (a "group with any" face that no group reached, or a
-// group whose tangents cancel), this copies the first frame at the same welded vertex, else
-// uses a fixed perpendicular to N with w = +1, so every output is unit and ⟂ N.
+// its placeholder frame (1, 0, 0), w = −1 (a "group with any" face that no group reached), this
+// copies the first frame at the same welded vertex, or else, like a group whose tangents cancel
+// (where the reference outputs a zero tangent), takes a fixed perpendicular to N with w = +1:
+// every output is unit and ⟂ N.
 //
 // Speed: everything after welding is done per welded vertex, in parallel, on that vertex's own
 // corners: neighbours across the edges at a vertex are found among the corners at that vertex
