@@ -24,3 +24,8 @@ vkdemo_add_fuzzer(image
 add_executable(fuzz_image_seeds image/make_seeds.cpp)
 target_include_directories(fuzz_image_seeds PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(fuzz_image_seeds PRIVATE vkdemo_core)
+
+vkdemo_add_fuzzer(gltf
+  SOURCES ${CMAKE_SOURCE_DIR}/src/core/gltf_loader.cpp
+  LIBS vkdemo_core)
+# tests/fuzz/gltf/corpus/ was written by tests/fuzz/gltf/make_seeds.py.
