@@ -90,7 +90,7 @@ std::vector<float> referenceRgba(const HeightField& field, const NormalMapSettin
 
 } // namespace
 
-// A 16-bit PNG height through the binary (default filter, default bits) on GPU and --cpu:
+// A 16-bit PNG height through the binary (default filter auto, default bits) on GPU and --cpu:
 // precision loss, a row flip or a channel swap anywhere on the file path shows as error here.
 TEST(NormalsCli, Png16SmoothFieldMatchesAnalyticNormals) {
   TempDir dir;
@@ -102,21 +102,51 @@ TEST(NormalsCli, Png16SmoothFieldMatchesAnalyticNormals) {
     if (cpu) args.push_back("--cpu");
     RunResult r = runVkdemo(args);
     expectSuccess(r);
-    EXPECT_NE(r.out.find("central4"), std::string::npos) << "default filter for a 16-bit input: " << r.out;
+    // 16-bit steps against slow relief: the data calls for Sobel (FilterChoice's matrix, smooth/8/16).
+    EXPECT_NE(r.out.find("filter sobel (auto)"), std::string::npos) << "default filter for this input: " << r.out;
     Image im = readImage(dir.path("normal.png"));
     EXPECT_EQ(im.spec.format, OIIO::TypeDesc::UINT16) << "16-bit input gives 16-bit output by default";
     EXPECT_EQ(im.spec.nchannels, 3);
     AngleStats a = fileError(dir.path("normal.png"), sine, 8.0);
-    report(cpu ? "cli --cpu png16 -> png16 (central4)" : "cli gpu png16 -> png16 (central4)", a);
+    report(cpu ? "cli --cpu png16 -> png16 (auto)" : "cli gpu png16 -> png16 (auto)", a);
     EXPECT_LE(a.mean, 0.02);
     EXPECT_LE(a.p99, 0.045);
   }
   RunResult r = runVkdemo({"normals", dir.path("height.png"), "-o", dir.path("normal8.png"), "--bits", "8"});
   expectSuccess(r);
   AngleStats a = fileError(dir.path("normal8.png"), sine, 8.0);
-  report("cli gpu png16 -> png8 (central4)", a);
+  report("cli gpu png16 -> png8 (auto)", a);
   EXPECT_LE(a.mean, 0.2);
   EXPECT_LE(a.p99, 0.35);
+}
+
+// The case: a 1024² 16-bit PNG of smooth relief at --strength 128, where central4 (the old
+// default) had twice Sobel's error. The default now comes within 10% of the best fixed filter,
+// measured here from the file the binary wrote, on the GPU and with --cpu.
+TEST(NormalsCli, DefaultFilterOnSmooth16BitAtStrength128IsNearTheBest) {
+  TempDir dir;
+  const double strength = 128.0;
+  SineField sine = makeSineField(1024, 1024, 100.0, strength, 25.0);
+  HeightField field = sine.sample();
+  writeImage(dir.path("height.png"), 1024, 1024, 1, OIIO::TypeDesc::UINT16, field.h);
+  double best = 1e9;
+  for (const char* filter : {"central", "central4", "sobel", "scharr"}) {
+    RunResult r = runVkdemo({"normals", dir.path("height.png"), "-o", dir.path("fixed.png"), "--strength", "128",
+                             "--filter", filter});
+    expectSuccess(r);
+    best = std::min(best, fileError(dir.path("fixed.png"), sine, strength).mean);
+  }
+  for (bool cpu : {false, true}) {
+    std::vector<std::string> args = {"normals", dir.path("height.png"), "-o", dir.path("auto.png"), "--strength", "128"};
+    if (cpu) args.push_back("--cpu");
+    RunResult r = runVkdemo(args);
+    expectSuccess(r);
+    EXPECT_NE(r.out.find("(auto)"), std::string::npos) << r.out;
+    AngleStats a = fileError(dir.path("auto.png"), sine, strength);
+    report(cpu ? "cli --cpu smooth png16 strength 128 (auto)" : "cli gpu smooth png16 strength 128 (auto)", a);
+    std::printf("best fixed filter: mean %.5f deg\n", best);
+    EXPECT_LE(a.mean, 1.1 * best);
+  }
 }
 
 TEST(NormalsCli, FloatExrSmoothFieldCentral4) {
@@ -129,7 +159,8 @@ TEST(NormalsCli, FloatExrSmoothFieldCentral4) {
     if (cpu) args.push_back("--cpu");
     RunResult r = runVkdemo(args);
     expectSuccess(r);
-    EXPECT_NE(r.out.find("central4"), std::string::npos) << r.out;
+    // Float heights have no steps to smooth: auto keeps the most accurate derivative.
+    EXPECT_NE(r.out.find("filter central4 (auto)"), std::string::npos) << r.out;
     EXPECT_EQ(readImage(dir.path("normal.exr")).spec.format, OIIO::TypeDesc::FLOAT);
     AngleStats a = fileError(dir.path("normal.exr"), sine, 8.0);
     report(cpu ? "cli --cpu exr -> exr (central4)" : "cli gpu exr -> exr (central4)", a);
@@ -138,14 +169,17 @@ TEST(NormalsCli, FloatExrSmoothFieldCentral4) {
   }
 }
 
-TEST(NormalsCli, EightBitInputGivesEightBitOutputAndScharr) {
+TEST(NormalsCli, EightBitInputGivesEightBitOutputAndASmoothingFilter) {
   TempDir dir;
   SineField sine = makeSineField(64, 48, 16.0, 8.0, 25.0);
   HeightField field = sine.sample();
   writeImage(dir.path("h8.png"), 64, 48, 1, OIIO::TypeDesc::UINT8, field.h);
   RunResult r = runVkdemo({"normals", dir.path("h8.png"), "-o", dir.path("n8.png")});
   expectSuccess(r);
-  EXPECT_NE(r.out.find("scharr"), std::string::npos) << "default filter for an 8-bit input: " << r.out;
+  // 8-bit steps at strength 8 outweigh the 3×3 kernels' blur of 16-texel detail.
+  EXPECT_TRUE(r.out.find("filter sobel (auto)") != std::string::npos ||
+              r.out.find("filter scharr (auto)") != std::string::npos)
+      << "default filter for an 8-bit input: " << r.out;
   EXPECT_EQ(readImage(dir.path("n8.png")).spec.format, OIIO::TypeDesc::UINT8);
 }
 
@@ -206,7 +240,8 @@ TEST(NormalsCli, ColourImageUsesRec709LumaOrChosenChannel) {
   NormalMapSettings s;
   s.filter = GradientFilter::Central4;
   for (auto [channel, expectedField] : {std::pair{"luma", &luma}, std::pair{"g", &green}}) {
-    RunResult run = runVkdemo({"normals", dir.path("colour.png"), "-o", dir.path("n.png"), "--channel", channel});
+    RunResult run = runVkdemo(
+        {"normals", dir.path("colour.png"), "-o", dir.path("n.png"), "--channel", channel, "--filter", "central4"});
     expectSuccess(run);
     auto got = asRgba(readImage(dir.path("n.png")));
     auto expected = referenceRgba(*expectedField, s);
@@ -317,11 +352,11 @@ TEST(NormalsCli, WidestImageInDefaultBands) {
   const int W = 838860, H = 5;
   HeightField field{W, H, 32, noise(size_t(W) * H, 11)};
   writeImage(dir.path("wide.exr"), W, H, 1, OIIO::TypeDesc::FLOAT, field.h);
-  RunResult r = runVkdemo({"normals", dir.path("wide.exr"), "-o", dir.path("wide.png")});
+  RunResult r = runVkdemo({"normals", dir.path("wide.exr"), "-o", dir.path("wide.png"), "--filter", "central4"});
   expectSuccess(r);
   EXPECT_NE(r.out.find("(5 bands)"), std::string::npos) << r.out;
   NormalMapSettings s;
-  s.filter = GradientFilter::Central4; // the default for a float input
+  s.filter = GradientFilter::Central4;
   auto got = asRgba(readImage(dir.path("wide.png")));
   auto expected = referenceRgba(field, s);
   ASSERT_EQ(got.size(), expected.size());

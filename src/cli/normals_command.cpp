@@ -1,6 +1,7 @@
 #include "cli/normals_command.h"
 
 #include "cli/commands.h"
+#include "core/filter_choice.h"
 #include "gpu/normalmap_pass.h"
 
 #include <chrono>
@@ -75,13 +76,6 @@ CLI::Validator strengthRange() {
 
 } // namespace
 
-GradientFilter defaultFilter(int sourceBits) {
-  // 8-bit heights are steps of 1/255: Scharr's cross smoothing hides the terracing they cause.
-  // Deeper sources keep their precision, and the five-point difference keeps fine detail
-  // (SPEC.md §2: ten times less error than a 3×3 kernel at 16-texel wavelengths).
-  return sourceBits > 8 ? GradientFilter::Central4 : GradientFilter::Scharr;
-}
-
 NormalsTimes runNormals(const NormalsOptions& o, bool quiet) {
   NormalsTimes times;
   auto start = Clock::now();
@@ -92,7 +86,14 @@ NormalsTimes runNormals(const NormalsOptions& o, bool quiet) {
 
   NormalMapSettings settings;
   settings.strength = o.strength.value_or(kDefaultStrength);
-  settings.filter = o.filter.value_or(defaultFilter(field.sourceBits));
+  // No --filter (or --filter auto): the filter the data calls for (core/filter_choice.h).
+  if (o.filter) {
+    settings.filter = *o.filter;
+  } else {
+    auto t0 = Clock::now();
+    settings.filter = chooseFilter(field, settings.strength, o.wrap).filter;
+    times.chooseMs = msBetween(t0, Clock::now());
+  }
   settings.wrap = o.wrap;
   settings.convention = o.convention;
 
@@ -159,8 +160,9 @@ NormalsTimes runNormals(const NormalsOptions& o, bool quiet) {
 
   if (!quiet) {
     const char* bitsText = encoding == Encoding::Float32 ? "float" : encoding == Encoding::Unorm16 ? "16-bit" : "8-bit";
-    std::printf("wrote %s (%dx%d, %s, filter %s, strength %g, wrap %s%s) on %s\n", o.output.c_str(), field.width,
-                field.height, bitsText, toString(settings.filter), settings.strength, toString(settings.wrap),
+    std::printf("wrote %s (%dx%d, %s, filter %s%s, strength %g, wrap %s%s) on %s\n", o.output.c_str(), field.width,
+                field.height, bitsText, toString(settings.filter), o.filter ? "" : " (auto)", settings.strength,
+                toString(settings.wrap),
                 settings.convention == Convention::DirectX ? ", DirectX green" : "", o.cpu ? "the CPU" : "the GPU");
     // The GPU writes each band into host-mapped memory that the encoder reads in place: the only
     // download work of its own is invalidating that memory where it is not host-coherent.
@@ -168,8 +170,9 @@ NormalsTimes runNormals(const NormalsOptions& o, bool quiet) {
     std::string download = o.cpu ? "none"
                            : times.downloadMs ? formatMs(*times.downloadMs, 1) + " (invalidate; read in place by the encoder)"
                                               : "in place (coherent mapped memory, read by the encoder)";
-    std::printf("time %.1f ms: decode %.1f, upload %s, %s %.2f, compute wall %.1f, download %s, encode %.1f (%d band%s)\n",
-                times.totalMs, times.decodeMs, upload.c_str(), o.cpu ? "cpu kernel" : "gpu kernel", times.kernelMs,
+    std::printf("time %.1f ms: decode %.1f, choose filter %.1f, upload %s, %s %.2f, compute wall %.1f, download %s, "
+                "encode %.1f (%d band%s)\n",
+                times.totalMs, times.decodeMs, times.chooseMs, upload.c_str(), o.cpu ? "cpu kernel" : "gpu kernel", times.kernelMs,
                 times.computeWallMs, download.c_str(), times.encodeMs, times.bands, times.bands == 1 ? "" : "s");
   }
   return times;
@@ -199,14 +202,21 @@ Runner addNormalsCommand(CLI::App& app) {
                   "S, relief depth in texels per unit of height: n = normalize(-S dh/dx, -S dh/dy, 1). Default 8: "
                   "a full-range step over 8 texels tilts the normal 45 degrees")
       ->check(strengthRange());
-  std::map<std::string, GradientFilter> filters{{"central", GradientFilter::Central},
-                                                {"central4", GradientFilter::Central4},
-                                                {"sobel", GradientFilter::Sobel},
-                                                {"scharr", GradientFilter::Scharr}};
-  cmd->add_option("--filter", o->filter,
-                  "Gradient kernel, all unit gain. Default: scharr for 8-bit inputs (smooths quantisation "
-                  "terraces), central4 (five-point, fourth order) for 16-bit and float inputs")
-      ->transform(CLI::CheckedTransformer(filters, CLI::ignore_case));
+  cmd->add_option_function<std::string>(
+         "--filter",
+         [o](const std::string& name) {
+           static const std::map<std::string, GradientFilter> filters{{"central", GradientFilter::Central},
+                                                                      {"central4", GradientFilter::Central4},
+                                                                      {"sobel", GradientFilter::Sobel},
+                                                                      {"scharr", GradientFilter::Scharr}};
+           if (name == "auto") o->filter.reset();
+           else o->filter = filters.at(name);
+         },
+         "Gradient kernel, all unit gain: central, central4 (five-point, fourth order), sobel, scharr, or auto "
+         "(default): the one with the least expected error on this image, from its quantisation step against "
+         "its fine detail")
+      ->transform(CLI::IsMember({"auto", "central", "central4", "sobel", "scharr"}, CLI::ignore_case))
+      ->default_str("auto");
   std::map<std::string, Wrap> wraps{{"repeat", Wrap::Repeat}, {"clamp", Wrap::Clamp}, {"mirror", Wrap::Mirror}};
   cmd->add_option("--wrap", o->wrap, "Edge addressing: repeat (tileable), clamp, mirror")
       ->transform(CLI::CheckedTransformer(wraps, CLI::ignore_case))

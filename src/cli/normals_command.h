@@ -12,7 +12,7 @@ namespace vkdemo {
 struct NormalsOptions {
   std::string input, output;
   std::optional<float> strength;
-  std::optional<GradientFilter> filter;
+  std::optional<GradientFilter> filter; // none: --filter auto (chooseFilter)
   Wrap wrap = Wrap::Repeat;
   Convention convention = Convention::OpenGL;
   Channel channel = Channel::Luma;
@@ -21,12 +21,10 @@ struct NormalsOptions {
   DeviceOptions device;
 };
 
-// Defaults that depend on the input (SPEC.md §2 and the README explain the choice).
 constexpr float kDefaultStrength = 8.0f;
-GradientFilter defaultFilter(int sourceBits);
 
 struct NormalsTimes {
-  double decodeMs = 0, uploadMs = 0, kernelMs = 0, computeWallMs = 0, encodeMs = 0, totalMs = 0;
+  double decodeMs = 0, chooseMs = 0, uploadMs = 0, kernelMs = 0, computeWallMs = 0, encodeMs = 0, totalMs = 0;
   // GPU only, and only where the readback memory is not host-coherent (NormalMapStats::invalidateMs);
   // otherwise the encoder reads each band in place and its time is part of encodeMs.
   std::optional<double> downloadMs;
