@@ -1,0 +1,307 @@
+#include "core/heights.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace vkdemo {
+namespace {
+
+// The neighbours of a texel that are pairs of the least-squares problem: across the edges with
+// repeat (except onto itself, in a dimension of size 1), never with clamp.
+struct Neighbours {
+  int left, right, up, down; // indices along the axis, −1 where there is no pair
+};
+
+Neighbours neighbours(int x, int y, int w, int h, Wrap wrap) {
+  Neighbours n;
+  if (wrap == Wrap::Repeat) {
+    n.left = w > 1 ? (x == 0 ? w - 1 : x - 1) : -1;
+    n.right = w > 1 ? (x == w - 1 ? 0 : x + 1) : -1;
+    n.up = h > 1 ? (y == 0 ? h - 1 : y - 1) : -1;
+    n.down = h > 1 ? (y == h - 1 ? 0 : y + 1) : -1;
+  } else {
+    n.left = x > 0 ? x - 1 : -1;
+    n.right = x < w - 1 ? x + 1 : -1;
+    n.up = y > 0 ? y - 1 : -1;
+    n.down = y < h - 1 ? y + 1 : -1;
+  }
+  return n;
+}
+
+// One axis of a level: cell i covers image texels [i·2^shift, min((i+1)·2^shift, n0)), so an odd
+// size's last cell is narrower. The coarse operators are finite volumes on these true cells
+// (coupling 1/(width · centre distance)), which keeps multigrid's convergence on odd sizes.
+struct Axis {
+  int n0, shift, cells;
+  float begin(int i) const { return float(i << shift); }
+  float end(int i) const { return float(std::min((i + 1) << shift, n0)); }
+  float width(int i) const { return end(i) - begin(i); }
+  float centre(int i) const { return 0.5f * (begin(i) + end(i)); }
+};
+
+Axis axisX(const MultigridLevel& l, int imageWidth) { return {imageWidth, l.shiftX, l.width}; }
+Axis axisY(const MultigridLevel& l, int imageHeight) { return {imageHeight, l.shiftY, l.height}; }
+
+// Σ_b c_ab u_b and Σ_b c_ab over the texel's pairs, c_ab the per-area coupling.
+struct Coupling {
+  float sum = 0, degree = 0;
+};
+
+// Per-area coupling of cell i to its neighbour j on one axis (j on the far side of a repeat seam
+// when the step wraps).
+float axisCoupling(const Axis& a, int i, int j, bool towardsHigher) {
+  float distance = towardsHigher ? a.centre(j) - a.centre(i) : a.centre(i) - a.centre(j);
+  if (distance <= 0) distance += float(a.n0); // across the seam
+  return 1.0f / (a.width(i) * distance);
+}
+
+struct LevelView {
+  MultigridLevel level;
+  Axis ax, ay;
+};
+
+Coupling coupling(const float* u, const LevelView& v, int x, int y, Wrap wrap) {
+  const int w = v.level.width;
+  Neighbours n = neighbours(x, y, w, v.level.height, wrap);
+  Coupling c;
+  auto add = [&](float weight, float value) {
+    c.sum += weight * value;
+    c.degree += weight;
+  };
+  if (n.left >= 0) add(axisCoupling(v.ax, x, n.left, false), u[size_t(y) * w + n.left]);
+  if (n.right >= 0) add(axisCoupling(v.ax, x, n.right, true), u[size_t(y) * w + n.right]);
+  if (n.up >= 0) add(axisCoupling(v.ay, y, n.up, false), u[size_t(n.up) * w + x]);
+  if (n.down >= 0) add(axisCoupling(v.ay, y, n.down, true), u[size_t(n.down) * w + x]);
+  return c;
+}
+
+template <class F> void forRows(int height, F body) {
+  tbb::parallel_for(0, height, [&](int y) { body(y); });
+}
+
+// One colour of red-black Gauss–Seidel, from `src` into `dst` (the other colour copied), so that
+// texels of one colour never read each other's new values: with repeat on an odd size the two
+// edge texels of a row share a colour and are neighbours, and read each other's old values.
+void halfSweep(const LevelView& l, const float* src, float* dst, const float* f, int colour, Wrap wrap) {
+  forRows(l.level.height, [&](int y) {
+    for (int x = 0; x < l.level.width; ++x) {
+      size_t i = size_t(y) * l.level.width + x;
+      Coupling c = coupling(src, l, x, y, wrap);
+      dst[i] = ((x + y) & 1) == colour && c.degree > 0 ? (c.sum + f[i]) / c.degree : src[i];
+    }
+  });
+}
+
+// Coarse f = the area-weighted mean over each coarse cell's children of the fine residual
+// f − L u (or of f alone, for the full-multigrid descent); coarse u = 0.
+void restrictDown(const LevelView& fine, const LevelView& coarse, const float* u, const float* f, float* cu, float* cf,
+                  bool residual, Wrap wrap) {
+  const int fw = fine.level.width, fh = fine.level.height, cw = coarse.level.width;
+  const int sx = coarse.level.shiftX > fine.level.shiftX ? 2 : 1;
+  const int sy = coarse.level.shiftY > fine.level.shiftY ? 2 : 1;
+  forRows(coarse.level.height, [&](int J) {
+    for (int I = 0; I < cw; ++I) {
+      float sum = 0, area = 0;
+      for (int y = J * sy; y < std::min(J * sy + sy, fh); ++y)
+        for (int x = I * sx; x < std::min(I * sx + sx, fw); ++x) {
+          size_t i = size_t(y) * fw + x;
+          float r = f[i];
+          if (residual) {
+            Coupling c = coupling(u, fine, x, y, wrap);
+            r -= c.degree * u[i] - c.sum;
+          }
+          float a = fine.ax.width(x) * fine.ay.width(y);
+          sum += a * r;
+          area += a;
+        }
+      cf[size_t(J) * cw + I] = sum / area;
+      cu[size_t(J) * cw + I] = 0.0f;
+    }
+  });
+}
+
+// Linear interpolation on one axis between the two coarse centres around fine cell i's centre:
+// indices i0, i1 and the weight t of i1. Beyond the outer centres: the edge value (clamp), or the
+// far side of the seam (repeat).
+void coarseTap(const Axis& fine, const Axis& coarse, int i, Wrap wrap, int& i0, int& i1, float& t) {
+  t = 0;
+  if (coarse.cells == fine.cells) { // this axis was not halved
+    i0 = i1 = i;
+    return;
+  }
+  const int parent = i >> 1;
+  const float p = fine.centre(i);
+  float c0, c1;
+  if (p < coarse.centre(parent)) i0 = parent - 1, i1 = parent;
+  else i0 = parent, i1 = parent + 1;
+  if (coarse.cells == 1) {
+    i0 = i1 = 0;
+    return;
+  }
+  if (wrap == Wrap::Clamp) {
+    if (i0 < 0) i0 = i1;
+    if (i1 >= coarse.cells) i1 = i0;
+    if (i0 == i1) return;
+    c0 = coarse.centre(i0);
+    c1 = coarse.centre(i1);
+  } else {
+    c0 = i0 < 0 ? coarse.centre(coarse.cells - 1) - float(coarse.n0) : coarse.centre(i0);
+    c1 = i1 >= coarse.cells ? coarse.centre(0) + float(coarse.n0) : coarse.centre(i1);
+    if (i0 < 0) i0 = coarse.cells - 1;
+    if (i1 >= coarse.cells) i1 = 0;
+  }
+  t = (p - c0) / (c1 - c0);
+}
+
+// Fine u = (or +=) the coarse u interpolated bilinearly between coarse cell centres.
+void prolongUp(const LevelView& coarse, const LevelView& fine, const float* cu, float* u, bool add, Wrap wrap) {
+  const int cw = coarse.level.width, fw = fine.level.width;
+  forRows(fine.level.height, [&](int y) {
+    int y0, y1;
+    float ty;
+    coarseTap(fine.ay, coarse.ay, y, wrap, y0, y1, ty);
+    const float* r0 = cu + size_t(y0) * cw;
+    const float* r1 = cu + size_t(y1) * cw;
+    for (int x = 0; x < fw; ++x) {
+      int x0, x1;
+      float tx;
+      coarseTap(fine.ax, coarse.ax, x, wrap, x0, x1, tx);
+      float top = r0[x0] + tx * (r0[x1] - r0[x0]);
+      float bottom = r1[x0] + tx * (r1[x1] - r1[x0]);
+      float v = top + ty * (bottom - top);
+      size_t i = size_t(y) * fw + x;
+      u[i] = add ? u[i] + v : v;
+    }
+  });
+}
+
+struct Solver {
+  std::vector<LevelView> levels;
+  Wrap wrap;
+  MultigridSchedule schedule;
+  std::vector<float> u, scratch, f; // all levels, at their offsets
+
+  float* at(std::vector<float>& v, int level) { return v.data() + levels[level].level.offset; }
+
+  void smooth(int l, int sweeps) {
+    for (int s = 0; s < sweeps; ++s) {
+      halfSweep(levels[l], at(u, l), at(scratch, l), at(f, l), 0, wrap);
+      halfSweep(levels[l], at(scratch, l), at(u, l), at(f, l), 1, wrap);
+    }
+  }
+  void vCycle(int l) {
+    if (l + 1 == int(levels.size())) return; // 1×1: no pairs, nothing to solve
+    smooth(l, schedule.preSmooth);
+    restrictDown(levels[l], levels[l + 1], at(u, l), at(f, l), at(u, l + 1), at(f, l + 1), true, wrap);
+    vCycle(l + 1);
+    prolongUp(levels[l + 1], levels[l], at(u, l + 1), at(u, l), true, wrap);
+    smooth(l, schedule.postSmooth);
+  }
+  void fullMultigrid() {
+    const int last = int(levels.size()) - 1;
+    for (int l = 0; l < last; ++l)
+      restrictDown(levels[l], levels[l + 1], at(u, l), at(f, l), at(u, l + 1), at(f, l + 1), false, wrap);
+    for (int l = last - 1; l >= 0; --l) {
+      prolongUp(levels[l + 1], levels[l], at(u, l + 1), at(u, l), false, wrap);
+      vCycle(l);
+    }
+    for (int k = 0; k < schedule.vCycles; ++k) vCycle(0);
+  }
+};
+
+} // namespace
+
+bool heightsWrapSupported(Wrap wrap) { return wrap == Wrap::Repeat || wrap == Wrap::Clamp; }
+
+std::vector<float> poissonRhs(const GradientField& g, Wrap wrap) {
+  const int w = g.width, h = g.height;
+  std::vector<float> f(size_t(w) * h);
+  forRows(h, [&](int y) {
+    for (int x = 0; x < w; ++x) {
+      size_t i = size_t(y) * w + x;
+      Neighbours n = neighbours(x, y, w, h, wrap);
+      // Σ_b ĝ_ab: the mean gradient along each step a → b (y is up: the row above is +y).
+      float flux = 0;
+      if (n.right >= 0) flux += 0.5f * (g.gx[i] + g.gx[size_t(y) * w + n.right]);
+      if (n.left >= 0) flux -= 0.5f * (g.gx[i] + g.gx[size_t(y) * w + n.left]);
+      if (n.up >= 0) flux += 0.5f * (g.gy[i] + g.gy[size_t(n.up) * w + x]);
+      if (n.down >= 0) flux -= 0.5f * (g.gy[i] + g.gy[size_t(n.down) * w + x]);
+      f[i] = -flux;
+    }
+  });
+  return f;
+}
+
+std::vector<MultigridLevel> multigridLevels(int width, int height) {
+  std::vector<MultigridLevel> levels;
+  size_t offset = 0;
+  MultigridLevel l{width, height, 0, 0, 0};
+  for (;;) {
+    levels.push_back(l);
+    l.offset += size_t(l.width) * l.height;
+    if (l.width == 1 && l.height == 1) break;
+    if (l.width > 1) l.width = (l.width + 1) / 2, l.shiftX++;
+    if (l.height > 1) l.height = (l.height + 1) / 2, l.shiftY++;
+  }
+  return levels;
+}
+
+size_t multigridTexels(const std::vector<MultigridLevel>& levels) {
+  const MultigridLevel& last = levels.back();
+  return last.offset + size_t(last.width) * last.height;
+}
+
+std::vector<float> solvePoissonCpu(const std::vector<float>& f, int width, int height, Wrap wrap,
+                                   const MultigridSchedule& schedule) {
+  if (!heightsWrapSupported(wrap)) throw std::runtime_error("heights: wrap must be repeat or clamp");
+  std::vector<MultigridLevel> levels = multigridLevels(width, height);
+  Solver s{{}, wrap, schedule, {}, {}, {}};
+  for (const MultigridLevel& l : levels) s.levels.push_back({l, axisX(l, width), axisY(l, height)});
+  const size_t total = multigridTexels(levels);
+  s.u.assign(total, 0.0f);
+  s.scratch.assign(total, 0.0f);
+  s.f.assign(total, 0.0f);
+  std::copy(f.begin(), f.end(), s.f.begin());
+  s.fullMultigrid();
+  s.u.resize(size_t(width) * height);
+  return std::move(s.u);
+}
+
+double relativeResidual(const std::vector<float>& u, const std::vector<float>& f, int width, int height, Wrap wrap) {
+  MultigridLevel level{width, height, 0, 0, 0};
+  LevelView l{level, axisX(level, width), axisY(level, height)};
+  double rr = 0, ff = 0;
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      size_t i = size_t(y) * width + x;
+      Coupling c = coupling(u.data(), l, x, y, wrap);
+      double r = double(f[i]) - (double(c.degree) * u[i] - c.sum);
+      rr += r * r;
+      ff += double(f[i]) * f[i];
+    }
+  return ff > 0 ? std::sqrt(rr / ff) : 0.0;
+}
+
+std::vector<float> integrateHeightsCpu(const GradientField& g, Wrap wrap, const MultigridSchedule& schedule) {
+  std::vector<float> u = solvePoissonCpu(poissonRhs(g, wrap), g.width, g.height, wrap, schedule);
+  double mean = 0;
+  for (float v : u) mean += v;
+  mean /= double(u.size());
+  for (float& v : u) v = float(v - mean);
+  return u;
+}
+
+std::vector<float> normaliseHeights(const std::vector<float>& u, double& range) {
+  auto [lo, hi] = std::minmax_element(u.begin(), u.end());
+  range = u.empty() ? 0.0 : double(*hi) - double(*lo);
+  std::vector<float> out(u.size(), 0.0f);
+  if (range <= 0) return out;
+  const double low = *lo, scale = 1.0 / range;
+  for (size_t i = 0; i < u.size(); ++i) out[i] = float(std::clamp((double(u[i]) - low) * scale, 0.0, 1.0));
+  return out;
+}
+
+} // namespace vkdemo

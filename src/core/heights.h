@@ -1,0 +1,75 @@
+// Height field from a normal map: least-squares integration of the gradient the normals imply
+// (SPEC.md §1: n = normalize(−S ∂h/∂x, −S ∂h/∂y, 1), so ∂h/∂x = −n_x/(S n_z), likewise y, y up).
+//
+// The heights u minimise Σ over neighbour pairs (a, b) of (u_b − u_a − ĝ_ab)², where ĝ_ab is the
+// mean of the two texels' gradients along the step from a to b: with --wrap repeat the pairs
+// include those across the edges (a tileable map), with clamp they stop at the edges. The normal
+// equations are a Poisson problem L u = f (L: the graph Laplacian of the pairs, f = −Σ_b ĝ_ab),
+// solved by cell-centred multigrid: full multigrid, then V-cycles, each with red-black Gauss–Seidel
+// smoothing, residuals averaged over 2×2 children and corrections interpolated bilinearly. The
+// compute shader (shaders/heights.comp.glsl, gpu/heights_pass.h) runs exactly these steps; this is
+// its reference. A map made from a height field gives that field back up to a constant, to second
+// order in the texel spacing; a map that is not a gradient (noise, painting) gives the closest one.
+#pragma once
+#include "core/heightfield.h"
+
+#include <vector>
+
+namespace vkdemo {
+
+// ∂h/∂x (to the right) and ∂h/∂y (up the image) per texel, row-major, row 0 = top.
+struct GradientField {
+  int width = 0, height = 0;
+  std::vector<float> gx, gy;
+};
+
+// ∂h/∂x, ∂h/∂y of a decoded unit normal at strength S (green already in the OpenGL sense).
+// n_z is floored at kMinNormalZ: a normal at or past the horizon has no finite slope.
+constexpr float kMinNormalZ = 0.01f;
+inline void normalToGradient(float nx, float ny, float nz, float strength, float& gx, float& gy) {
+  float z = nz > kMinNormalZ ? nz : kMinNormalZ;
+  gx = -nx / (strength * z);
+  gy = -ny / (strength * z);
+}
+
+// Only repeat and clamp: mirror's edge pairs are the clamp problem's (a mirrored copy adds nothing).
+bool heightsWrapSupported(Wrap wrap);
+
+// f = −Σ_b ĝ_ab, the right-hand side of L u = f.
+std::vector<float> poissonRhs(const GradientField& g, Wrap wrap);
+
+// One level of the multigrid hierarchy: level 0 is the image; each next level halves every
+// dimension larger than 1 (rounding up). Levels share one buffer each for u, scratch and f.
+// Coarse operators are finite volumes on the true cells, so odd sizes converge like even ones.
+struct MultigridLevel {
+  int width = 0, height = 0;
+  size_t offset = 0; // first texel of this level in the shared buffers
+  // Cell i covers image columns [i·2^shiftX, (i+1)·2^shiftX) (the last one cut at the image's
+  // edge), likewise rows: the times each axis has been halved.
+  int shiftX = 0, shiftY = 0;
+};
+std::vector<MultigridLevel> multigridLevels(int width, int height);
+size_t multigridTexels(const std::vector<MultigridLevel>& levels); // total over all levels
+
+// Smoothing sweeps before / after the coarse correction, and V-cycles after full multigrid:
+// enough that the algebraic error is below 16-bit output precision on every test field
+// (HeightsCpu.ConvergesToTheLeastSquaresSolution measures it).
+struct MultigridSchedule {
+  int preSmooth = 2, postSmooth = 2, vCycles = 3;
+};
+
+// u (level 0, w×h) solving L u = f, by the schedule. Mean not removed.
+std::vector<float> solvePoissonCpu(const std::vector<float>& f, int width, int height, Wrap wrap,
+                                   const MultigridSchedule& schedule = {});
+
+// ‖L u − f‖ / ‖f‖ (root mean squares), the least-squares optimality of u; 0 for f = 0.
+double relativeResidual(const std::vector<float>& u, const std::vector<float>& f, int width, int height, Wrap wrap);
+
+// The whole CPU path: gradients → f → u, with u's mean removed.
+std::vector<float> integrateHeightsCpu(const GradientField& g, Wrap wrap, const MultigridSchedule& schedule = {});
+
+// Heights scaled to [0, 1]; `range` receives max − min of u before scaling (0 for a flat map,
+// which gives all zeros). With relief depth S·range texels the normals come back.
+std::vector<float> normaliseHeights(const std::vector<float>& u, double& range);
+
+} // namespace vkdemo
