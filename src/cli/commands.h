@@ -9,6 +9,7 @@ namespace vkdemo {
 using Runner = std::function<void()>;
 
 Runner addNormalsCommand(CLI::App& app);
+Runner addHeightsCommand(CLI::App& app);
 Runner addDevicesCommand(CLI::App& app);
 Runner addMaterialCommand(CLI::App& app);
 Runner addBenchCommand(CLI::App& app);

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   });
   std::vector<vkdemo::Runner> runners = {
       vkdemo::addNormalsCommand(app),
+      vkdemo::addHeightsCommand(app),
       vkdemo::addDevicesCommand(app),
       vkdemo::addMaterialCommand(app),
       vkdemo::addBenchCommand(app),

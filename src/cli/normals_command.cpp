@@ -1,6 +1,7 @@
 #include "cli/normals_command.h"
 
 #include "cli/commands.h"
+#include "cli/library_stderr.h"
 #include "core/filter_choice.h"
 #include "gpu/normalmap_pass.h"
 
@@ -25,41 +26,7 @@ std::string formatMs(double ms, int decimals) {
   return text;
 }
 
-// libpng (inside OpenImageIO) prints its own "libpng error: ..." to stderr before the read
-// fails; a bad file must give one line, so stderr is caught while decoding and the library's
-// words are folded into the error (or passed on unchanged when the read succeeds).
-HeightField readHeightFieldOneLine(const std::string& path, Channel channel) {
-  std::fflush(stderr);
-  FILE* capture = std::tmpfile();
-  int saved = capture ? ::dup(STDERR_FILENO) : -1;
-  if (saved < 0) {
-    if (capture) std::fclose(capture);
-    return readHeightField(path, channel);
-  }
-  ::dup2(::fileno(capture), STDERR_FILENO);
-  auto restore = [&] {
-    std::fflush(stderr);
-    ::dup2(saved, STDERR_FILENO);
-    ::close(saved);
-    std::string text;
-    std::rewind(capture);
-    for (int c; (c = std::fgetc(capture)) != EOF;) text += c == '\n' ? ' ' : char(c);
-    std::fclose(capture);
-    while (!text.empty() && text.back() == ' ') text.pop_back();
-    return text;
-  };
-  try {
-    HeightField field = readHeightField(path, channel);
-    if (std::string text = restore(); !text.empty()) std::fprintf(stderr, "%s\n", text.c_str());
-    return field;
-  } catch (const InputError& e) {
-    std::string text = restore();
-    throw InputError(text.empty() ? std::string(e.what()) : std::string(e.what()) + ": " + text);
-  } catch (...) {
-    restore();
-    throw;
-  }
-}
+} // namespace
 
 // From nearly flat to every step a wall. Written out rather than CLI::Range, which lets NaN through
 // (no comparison with NaN fails) and prints its bounds with six decimals.
@@ -74,13 +41,11 @@ CLI::Validator strengthRange() {
       "FLOAT in [0.001, 10000]");
 }
 
-} // namespace
-
 NormalsTimes runNormals(const NormalsOptions& o, bool quiet) {
   NormalsTimes times;
   auto start = Clock::now();
   checkOutputPath(o.output); // fail before any work
-  HeightField field = readHeightFieldOneLine(o.input, o.channel);
+  HeightField field = withLibraryStderrFolded([&] { return readHeightField(o.input, o.channel); });
   auto decoded = Clock::now();
   times.decodeMs = msBetween(start, decoded);
 

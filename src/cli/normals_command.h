@@ -22,6 +22,8 @@ struct NormalsOptions {
 };
 
 constexpr float kDefaultStrength = 8.0f;
+// --strength's check, shared with `vkdemo heights`: a number from 0.001 to 10000.
+CLI::Validator strengthRange();
 
 struct NormalsTimes {
   double decodeMs = 0, chooseMs = 0, uploadMs = 0, kernelMs = 0, computeWallMs = 0, encodeMs = 0, totalMs = 0;

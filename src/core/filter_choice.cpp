@@ -16,7 +16,9 @@ constexpr GradientFilter kFixedFilters[] = {GradientFilter::Central, GradientFil
 // The reference reaches 4 texels out; samples stay that far from the edges, so that no edge mode
 // (clamp's one-sided differences, a repeat seam) is mistaken for detail.
 constexpr int kReach = 4;
+// About 64K samples: the estimates' own noise is then a few percent, and 4096² costs milliseconds.
 constexpr int kMaxSampleRows = 256;
+constexpr size_t kTargetSamples = 1 << 16;
 
 // Eighth-order central difference (nine taps): its error on 16-texel detail is 10⁻⁵ of the slope,
 // far below every fixed filter's, so F − R stands for F's own truncation error.
@@ -102,7 +104,9 @@ FilterChoice chooseFilter(const HeightField& field, float strength, Wrap wrap) {
   const double variance = choice.quantisationStep * choice.quantisationStep / 12.0; // uniform rounding error
   const double s2 = double(strength) * strength;
   const int rows = field.height - 2 * kReach;
-  const int sampleRows = std::min(rows, kMaxSampleRows);
+  const int columns = field.width - 2 * kReach;
+  const int sampleRows = std::min(rows, std::clamp(int(kTargetSamples / size_t(columns)), 8, kMaxSampleRows));
+  const int columnStep = std::max(1, int(size_t(columns) * sampleRows / kTargetSamples));
 
   // Per sample row: Σ w |(F − R) ∗ h|² for each filter, Σ w, and the sample count.
   struct Sums {
@@ -122,7 +126,7 @@ FilterChoice chooseFilter(const HeightField& field, float strength, Wrap wrap) {
       [&](const tbb::blocked_range<int>& range, Sums acc) {
         for (int r = range.begin(); r < range.end(); ++r) {
           int y = kReach + int(int64_t(r) * rows / sampleRows);
-          for (int x = kReach; x < field.width - kReach; ++x) {
+          for (int x = kReach; x < field.width - kReach; x += columnStep) {
             glm::dvec2 ref = referenceGradient(field, x, y, wrap);
             // How much a gradient error tilts the normal here: d(atan(S g))/dg = S / (1 + S² g²).
             double w = 1.0 / (1.0 + s2 * glm::dot(ref, ref));

@@ -53,6 +53,9 @@ struct Coupling {
 // Per-area coupling of cell i to its neighbour j on one axis (j on the far side of a repeat seam
 // when the step wraps).
 float axisCoupling(const Axis& a, int i, int j, bool towardsHigher) {
+  // Between two whole cells: 1/4^shift, what the formula below gives exactly (powers of two).
+  if (std::max(i, j) < (a.n0 >> a.shift) && (towardsHigher ? j == i + 1 : j == i - 1))
+    return 1.0f / float(1 << a.shift) / float(1 << a.shift);
   float distance = towardsHigher ? a.centre(j) - a.centre(i) : a.centre(i) - a.centre(j);
   if (distance <= 0) distance += float(a.n0); // across the seam
   return 1.0f / (a.width(i) * distance);

@@ -1,0 +1,143 @@
+#include "cli/heights_command.h"
+
+#include "cli/commands.h"
+#include "cli/library_stderr.h"
+#include "cli/normals_command.h"
+#include "core/heights.h"
+#include "core/image_io.h"
+#include "core/normalmap_io.h"
+#include "gpu/heights_pass.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+namespace vkdemo {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msBetween(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+// Rows of [0, 1] heights in the file's sample type, a band at a time.
+void writeHeights(const std::string& path, int width, int height, const std::vector<float>& h, OIIO::TypeDesc type) {
+  ImageFileWriter writer(path, width, height, 1, type);
+  const int band = std::max(1, (1 << 22) / width);
+  std::vector<uint16_t> wide;
+  std::vector<uint8_t> narrow;
+  for (int y0 = 0; y0 < height; y0 += band) {
+    int y1 = std::min(height, y0 + band);
+    const float* src = h.data() + size_t(y0) * width;
+    size_t count = size_t(y1 - y0) * width;
+    if (type == OIIO::TypeDesc::FLOAT) {
+      writer.writeRows(y0, y1, src, sizeof(float));
+    } else if (type == OIIO::TypeDesc::UINT16) {
+      wide.resize(count);
+      for (size_t i = 0; i < count; ++i) wide[i] = uint16_t(std::floor(src[i] * 65535.0f + 0.5f));
+      writer.writeRows(y0, y1, wide.data(), sizeof(uint16_t));
+    } else {
+      narrow.resize(count);
+      for (size_t i = 0; i < count; ++i) narrow[i] = uint8_t(std::floor(src[i] * 255.0f + 0.5f));
+      writer.writeRows(y0, y1, narrow.data(), sizeof(uint8_t));
+    }
+  }
+  writer.commit();
+}
+
+} // namespace
+
+HeightsTimes runHeights(const HeightsOptions& o, bool quiet) {
+  HeightsTimes times;
+  auto start = Clock::now();
+  checkOutputPath(o.output); // fail before any work
+  GradientField g =
+      withLibraryStderrFolded([&] { return readNormalMapGradients(o.input, o.strength, o.convention); });
+  auto decoded = Clock::now();
+  times.decodeMs = msBetween(start, decoded);
+
+  std::vector<float> u;
+  if (o.cpu) {
+    u = integrateHeightsCpu(g, o.wrap);
+  } else {
+    GpuSession session(o.device, false);
+    HeightsPass pass;
+    createHeightsPass(session.ctx(), pass);
+    try {
+      HeightsStats stats;
+      u = integrateHeightsGpu(session.ctx(), pass, g, o.wrap, &stats);
+      times.solveMs = stats.solveMs;
+      times.uploadMs = stats.uploadMs;
+      times.downloadMs = stats.downloadMs;
+    } catch (...) {
+      destroyHeightsPass(session.ctx(), pass);
+      throw;
+    }
+    destroyHeightsPass(session.ctx(), pass);
+    session.finish();
+  }
+  auto solved = Clock::now();
+  times.solveWallMs = msBetween(decoded, solved);
+  if (o.cpu) times.solveMs = times.solveWallMs;
+  std::vector<float> heights = normaliseHeights(u, times.range);
+  auto normalised = Clock::now();
+  times.normaliseMs = msBetween(solved, normalised);
+
+  OIIO::TypeDesc type = isFloatImageFormat(o.output) ? OIIO::TypeDesc::FLOAT
+                        : o.bits == 16                ? OIIO::TypeDesc::UINT16
+                                                      : OIIO::TypeDesc::UINT8;
+  writeHeights(o.output, g.width, g.height, heights, type);
+  times.encodeMs = msBetween(normalised, Clock::now());
+  times.totalMs = msBetween(start, Clock::now());
+
+  if (!quiet) {
+    const char* bitsText = type == OIIO::TypeDesc::FLOAT ? "float" : type == OIIO::TypeDesc::UINT16 ? "16-bit" : "8-bit";
+    std::printf("wrote %s (%dx%d, %s, wrap %s, strength %g%s) on %s\n", o.output.c_str(), g.width, g.height, bitsText,
+                toString(o.wrap), o.strength, o.convention == Convention::DirectX ? ", DirectX green" : "",
+                o.cpu ? "the CPU" : "the GPU");
+    // The file holds h' in [0, 1]; the relief is h' times the range, so its depth in texels is S × range.
+    const double depth = o.strength * times.range;
+    std::printf("relief depth %.6g texels (heights span %.6g of h at strength %g): 'vkdemo normals %s --strength %.6g' "
+                "gives these normals back; rendering a texture W texels wide over T world units: --height-scale "
+                "%.6g*T/W\n",
+                depth, times.range, o.strength, o.output.c_str(), depth, depth);
+    std::printf("time %.1f ms: decode %.1f, upload %.1f, %s %.1f, download %.1f, normalise %.1f, encode %.1f\n",
+                times.totalMs, times.decodeMs, times.uploadMs, o.cpu ? "cpu solve" : "gpu solve", times.solveMs,
+                times.downloadMs, times.normaliseMs, times.encodeMs);
+  }
+  return times;
+}
+
+Runner addHeightsCommand(CLI::App& app) {
+  auto o = std::make_shared<HeightsOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "heights", "Make a height map from a tangent-space normal map: least-squares integration (multigrid, compute shader)");
+  cmd->footer("Gradients: dh/dx = -n_x/(S n_z), dh/dy = -n_y/(S n_z), y up the image (SPEC.md section 1); the heights\n"
+              "are the least-squares closest field to them (exact for a map made from heights, up to a constant).\n"
+              "Output: heights scaled to [0, 1]; the relief depth printed (S x the range) reproduces the map.\n"
+              "Example: vkdemo heights normal.png -o height.png --strength 8");
+  cmd->add_option("INPUT", o->input, "Normal map (RGB, c = 0.5 n + 0.5; PNG, EXR, TIFF ... anything OpenImageIO reads)")
+      ->required();
+  cmd->add_option("-o,--output", o->output, "Height map to write (.png, .tif, .exr ...; written atomically)")->required();
+  cmd->add_option("--strength", o->strength,
+                  "S the map was made with, texels per unit of height: sets the scale of the gradients (default 8)")
+      ->check(strengthRange());
+  std::map<std::string, Wrap> wraps{{"repeat", Wrap::Repeat}, {"clamp", Wrap::Clamp}};
+  cmd->add_option("--wrap", o->wrap, "repeat (a tileable map: pairs across the edges) or clamp (none)")
+      ->transform(CLI::CheckedTransformer(wraps, CLI::ignore_case))
+      ->default_str("repeat");
+  std::map<std::string, Convention> conventions{{"opengl", Convention::OpenGL}, {"directx", Convention::DirectX}};
+  cmd->add_option("--convention", o->convention, "opengl (+Y up the image; glTF, Blender) or directx (green flipped)")
+      ->transform(CLI::CheckedTransformer(conventions, CLI::ignore_case))
+      ->default_str("opengl");
+  cmd->add_option("--bits", o->bits, "8 or 16 bits for PNG/TIFF output (default 16); .exr is 32-bit float")
+      ->check(CLI::IsMember({8, 16}));
+  cmd->add_flag("--cpu", o->cpu, "Run the C++ reference of the same multigrid solver instead of the GPU");
+  addDeviceOptions(*cmd, o->device);
+  return [o, cmd] {
+    if (cmd->parsed()) runHeights(*o);
+  };
+}
+
+} // namespace vkdemo

@@ -1,0 +1,59 @@
+// The compute pass of `vkdemo heights`: the multigrid Poisson solve of core/heights.h on the GPU
+// (heights.comp.glsl). The renderer can call it too: create the pass once, a solve per size,
+// write the right-hand side into solve.f's mapped memory, record, submit; level 0 of solve.u then
+// holds the heights (mean not removed).
+#pragma once
+#include "core/heights.h"
+#include "gpu/resources.h"
+
+#include <array>
+#include <map>
+#include <utility>
+
+namespace vkdemo {
+
+struct HeightsPass {
+  VkShaderModule module = VK_NULL_HANDLE;
+  VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
+  VkPipelineLayout layout = VK_NULL_HANDLE;
+  VkDescriptorPool pool = VK_NULL_HANDLE;
+  std::map<std::pair<int, Wrap>, VkPipeline> pipelines; // (kernel, wrap), created on first use
+};
+
+void createHeightsPass(const Context& ctx, HeightsPass& pass);
+void destroyHeightsPass(const Context& ctx, HeightsPass& pass);
+
+// The buffers of one solve: every multigrid level of u (host-readable), scratch (device) and f
+// (host-writable), each one r32f texel buffer.
+struct HeightsSolve {
+  int width = 0, height = 0;
+  Wrap wrap = Wrap::Repeat;
+  std::vector<MultigridLevel> levels;
+  Buffer u, scratch, f;
+  std::array<VkBufferView, 3> views{};
+  VkDescriptorSet set = VK_NULL_HANDLE;
+};
+
+// Throws when the levels do not fit the device's texel buffers (maxTexelBufferElements floats).
+void createHeightsSolve(const Context& ctx, HeightsPass& pass, HeightsSolve& solve, int width, int height, Wrap wrap);
+void destroyHeightsSolve(const Context& ctx, HeightsPass& pass, HeightsSolve& solve);
+// The largest image (texels) the device's texel buffers hold with every level.
+size_t heightsMaxTexels(const Context& ctx);
+
+// Records full multigrid and the schedule's V-cycles; f (level 0) must have been written and
+// flushed. Ends with the shader writes to u made visible to the host. Returns the dispatch count.
+int recordHeightsSolve(VkCommandBuffer cmd, const Context& ctx, HeightsPass& pass, const HeightsSolve& solve,
+                        const MultigridSchedule& schedule = {});
+
+struct HeightsStats {
+  double solveMs = 0;  // GPU time of the solve (timestamp queries)
+  double uploadMs = 0; // host: right-hand side into mapped memory
+  double downloadMs = 0; // host: heights out of mapped memory
+  int dispatches = 0;
+};
+
+// The whole GPU path: gradients → f (on the host, as the reference) → u, mean removed.
+std::vector<float> integrateHeightsGpu(const Context& ctx, HeightsPass& pass, const GradientField& g, Wrap wrap,
+                                       HeightsStats* stats = nullptr, const MultigridSchedule& schedule = {});
+
+} // namespace vkdemo
