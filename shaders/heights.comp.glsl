@@ -3,6 +3,7 @@
 // reference (which the tests compare against), one per pipeline (KERNEL), one invocation per
 // texel. Every level of u, scratch and f lives in one r32f texel buffer each, at its offset.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_control_flow_attributes : require
 #include "shared.h"
 #include "heights.h"
 
@@ -10,14 +11,25 @@ layout(local_size_x = HEIGHTS_GROUP_X, local_size_y = 1, local_size_z = 1) in;
 
 layout(constant_id = 0) const int KERNEL = HEIGHTS_SMOOTH;
 layout(constant_id = 1) const int WRAP = WRAP_REPEAT; // WRAP_REPEAT or WRAP_CLAMP
+// HEIGHTS_SMOOTH4 only: 1 reads scratch and writes u, 0 the reverse (p.flag for the others), so
+// that each pipeline touches one buffer each way with no selection per access.
+layout(constant_id = 2) const int FROM_SCRATCH = 0;
 
 layout(push_constant) uniform PushBlock { HeightsParams p; };
 
 // Texel buffers: llvmpipe gathers a texel-buffer access per vector, where a storage-buffer access
 // with per-lane addresses becomes a loop over the lanes (see normalmap.comp.glsl).
-layout(binding = HEIGHTS_BINDING_U, r32f) uniform imageBuffer U;
-layout(binding = HEIGHTS_BINDING_SCRATCH, r32f) uniform imageBuffer S;
-layout(binding = HEIGHTS_BINDING_F, r32f) uniform imageBuffer F;
+layout(binding = HEIGHTS_BINDING_U, r32f) uniform writeonly imageBuffer U;
+layout(binding = HEIGHTS_BINDING_SCRATCH, r32f) uniform writeonly imageBuffer S;
+layout(binding = HEIGHTS_BINDING_F, r32f) uniform writeonly imageBuffer F;
+layout(binding = HEIGHTS_BINDING_U_READ) uniform samplerBuffer uRead;
+layout(binding = HEIGHTS_BINDING_U_READ4) uniform samplerBuffer uRead4;
+layout(binding = HEIGHTS_BINDING_SCRATCH_READ) uniform samplerBuffer sRead;
+layout(binding = HEIGHTS_BINDING_SCRATCH_READ4) uniform samplerBuffer sRead4;
+layout(binding = HEIGHTS_BINDING_F_READ4) uniform samplerBuffer fRead4;
+layout(binding = HEIGHTS_BINDING_F_READ) uniform samplerBuffer fRead;
+layout(binding = HEIGHTS_BINDING_U_WRITE4, rgba32f) uniform writeonly imageBuffer uWrite4;
+layout(binding = HEIGHTS_BINDING_SCRATCH_WRITE4, rgba32f) uniform writeonly imageBuffer sWrite4;
 
 // One axis of a level: cell i covers image texels [i·2^shift, min((i+1)·2^shift, n0)).
 struct Axis {
@@ -47,7 +59,7 @@ ivec4 neighbours(int x, int y, int w, int h) {
   return ivec4(x > 0 ? x - 1 : -1, x < w - 1 ? x + 1 : -1, y > 0 ? y - 1 : -1, y < h - 1 ? y + 1 : -1);
 }
 
-float load(bool scratch, int i) { return scratch ? imageLoad(S, i).x : imageLoad(U, i).x; }
+float load(bool scratch, int i) { return scratch ? texelFetch(sRead, i).x : texelFetch(uRead, i).x; }
 
 // (Σ_b c_ab u_b, Σ_b c_ab), in the reference's order.
 vec2 coupling(bool scratch, int offset, int w, int h, Axis ax, Axis ay, int x, int y) {
@@ -112,6 +124,174 @@ void coarseTap(Axis fine, Axis coarse, int i, out int i0, out int i1, out float 
   t = (q - c0) / (c1 - c0);
 }
 
+// HEIGHTS_SMOOTH for columns x0 … x0+3 of rows row0 … row0+HEIGHTS_ROWS−1: the same sums in the
+// same order as coupling() (a pair that is missing adds exactly 0), so the same bits.
+vec4 fetch4(bool scratch, int i) { return FROM_SCRATCH == 1 ? texelFetch(sRead4, i >> 2) : texelFetch(uRead4, i >> 2); }
+float fetch1(bool scratch, int i) { return FROM_SCRATCH == 1 ? texelFetch(sRead, i).x : texelFetch(uRead, i).x; }
+
+void smooth4(int x0, int row0, int fo, int fw, int fh, Axis fax, Axis fay) {
+  const bool fromScratch = FROM_SCRATCH == 1;
+  const int rowEnd = min(row0 + HEIGHTS_ROWS, fh);
+  // Horizontal couplings of the four lanes to their left and right neighbours (0: no pair).
+  vec4 cl = vec4(0.0), cr = vec4(0.0);
+  int xl, xr; // columns of the taps left of x0 and right of x0+3 (−1: none)
+  {
+    ivec4 n0 = neighbours(x0, 0, fw, fh), n3 = neighbours(x0 + 3, 0, fw, fh);
+    xl = n0.x;
+    xr = n3.y;
+    for (int k = 0; k < 4; ++k) {
+      ivec4 n = neighbours(x0 + k, 0, fw, fh);
+      if (n.x >= 0) cl[k] = axisCoupling(fax, x0 + k, n.x, false);
+      if (n.y >= 0) cr[k] = axisCoupling(fax, x0 + k, n.y, true);
+    }
+  }
+  ivec4 nRow = neighbours(0, row0, fw, fh);
+  vec4 above = nRow.z >= 0 ? fetch4(fromScratch, fo + nRow.z * fw + x0) : vec4(0.0);
+  vec4 here = fetch4(fromScratch, fo + row0 * fw + x0);
+  [[unroll]] for (int i = 0; i < HEIGHTS_ROWS; ++i) {
+    const int y = row0 + i;
+    if (y >= rowEnd) break;
+    ivec4 n = neighbours(0, y, fw, fh);
+    vec4 below = n.w >= 0 ? fetch4(fromScratch, fo + n.w * fw + x0) : vec4(0.0);
+    const int row = fo + y * fw;
+    float left = xl >= 0 ? fetch1(fromScratch, row + xl) : 0.0;
+    float right = xr >= 0 ? fetch1(fromScratch, row + xr) : 0.0;
+    float cu = n.z >= 0 ? axisCoupling(fay, y, n.z, false) : 0.0;
+    float cd = n.w >= 0 ? axisCoupling(fay, y, n.w, true) : 0.0;
+    vec4 sum = vec4(0.0), degree = vec4(0.0);
+    sum += cl * vec4(left, here.xyz);
+    degree += cl;
+    sum += cr * vec4(here.yzw, right);
+    degree += cr;
+    sum += cu * above;
+    degree += cu;
+    sum += cd * below;
+    degree += cd;
+    vec4 updated = (sum + texelFetch(fRead4, (row + x0) >> 2)) / degree;
+    bvec4 mine = equal((uvec4(0u, 1u, 2u, 3u) + uint(y)) & 1u, uvec4(p.colour));
+    vec4 v = mix(here, updated, bvec4(mine.x && degree.x > 0.0, mine.y && degree.y > 0.0, mine.z && degree.z > 0.0,
+                                      mine.w && degree.w > 0.0));
+    if (fromScratch) imageStore(uWrite4, (row + x0) >> 2, v);
+    else imageStore(sWrite4, (row + x0) >> 2, v);
+    // The next row's "above" is this row, unless it wraps (one row: the pair is with itself).
+    above = here;
+    here = below;
+    if (y + 1 < rowEnd && n.w != y + 1) here = fetch4(fromScratch, fo + (y + 1) * fw + x0);
+  }
+}
+
+// Whole cells lo … hi on an axis (all but an odd size's last): between them couplings are
+// 1/4^shift, centres 2^shift apart, and nothing wraps.
+bool whole(Axis a, int lo, int hi) { return lo >= 0 && hi < (a.n0 >> a.shift); }
+
+// HEIGHTS_RESTRICT for coarse texel (x, y).
+void restrictOne(int x, int y, int fo, int fw, int fh, int co, int cw, Axis fax, Axis fay) {
+  const int sx = p.coarseShiftX > p.fineShiftX ? 2 : 1, sy = p.coarseShiftY > p.fineShiftY ? 2 : 1;
+  float sum = 0.0, area = 0.0;
+  for (int fy = y * sy; fy < min(y * sy + sy, fh); ++fy)
+    for (int fx = x * sx; fx < min(x * sx + sx, fw); ++fx) {
+      int i = fo + fy * fw + fx;
+      float r = texelFetch(fRead, i).x;
+      if (p.flag == 1u) {
+        vec2 c = coupling(false, fo, fw, fh, fax, fay, fx, fy);
+        r -= c.y * texelFetch(uRead, i).x - c.x;
+      }
+      float a = axisWidth(fax, fx) * axisWidth(fay, fy);
+      sum += a * r;
+      area += a;
+    }
+  imageStore(F, co + y * cw + x, vec4(sum / area));
+  imageStore(U, co + y * cw + x, vec4(0.0));
+}
+
+// HEIGHTS_PROLONG for fine texel (x, y).
+void prolongOne(int x, int y, int fo, int fw, int co, int cw, Axis fax, Axis fay, Axis cax, Axis cay) {
+  int x0, x1, y0, y1;
+  float tx, ty;
+  coarseTap(fay, cay, y, y0, y1, ty);
+  coarseTap(fax, cax, x, x0, x1, tx);
+  float a = texelFetch(uRead, co + y0 * cw + x0).x, b = texelFetch(uRead, co + y0 * cw + x1).x;
+  float c = texelFetch(uRead, co + y1 * cw + x0).x, d = texelFetch(uRead, co + y1 * cw + x1).x;
+  float top = a + tx * (b - a), bottom = c + tx * (d - c);
+  float v = top + ty * (bottom - top);
+  int i = fo + y * fw + x;
+  imageStore(U, i, vec4(p.flag == 1u ? texelFetch(uRead, i).x + v : v));
+}
+
+// Coarse texels (2k, y) and (2k + 1, y) from fine columns 4k … 4k+3 of rows 2y, 2y+1. Inside the
+// level's whole cells every coupling, area and neighbour is the same, and the sums are the
+// reference's in its order; elsewhere, restrictOne.
+void restrict4(int k, int y, int fo, int fw, int fh, int co, int cw, Axis fax, Axis fay) {
+  const int x0 = 4 * k, fy = 2 * y;
+  const bool halved = p.coarseShiftX > p.fineShiftX && p.coarseShiftY > p.fineShiftY;
+  if (!(halved && whole(fax, x0 - 1, x0 + 4) && whole(fay, fy - 1, fy + 2))) {
+    for (int j = 0; j < 2; ++j)
+      if (2 * k + j < cw) restrictOne(2 * k + j, y, fo, fw, fh, co, cw, fax, fay);
+    return;
+  }
+  const float cx = 1.0 / float(1 << fax.shift) / float(1 << fax.shift);
+  const float cy = 1.0 / float(1 << fay.shift) / float(1 << fay.shift);
+  const float degree = ((cx + cx) + cy) + cy;
+  const float a = axisWidth(fax, x0) * axisWidth(fay, fy);
+  vec4 rows[4]; // fine rows fy − 1 … fy + 2
+  for (int r = 0; r < 4; ++r) rows[r] = texelFetch(uRead4, (fo + (fy - 1 + r) * fw + x0) >> 2);
+  vec4 res[2];
+  for (int r = 0; r < 2; ++r) {
+    const int row = fo + (fy + r) * fw;
+    vec4 f = texelFetch(fRead4, (row + x0) >> 2);
+    if (p.flag == 1u) {
+      vec4 here = rows[r + 1];
+      vec4 left = vec4(texelFetch(uRead, row + x0 - 1).x, here.xyz);
+      vec4 right = vec4(here.yzw, texelFetch(uRead, row + x0 + 4).x);
+      vec4 sum = cx * left;
+      sum += cx * right;
+      sum += cy * rows[r];
+      sum += cy * rows[r + 2];
+      f -= degree * here - sum;
+    }
+    res[r] = f;
+  }
+  for (int j = 0; j < 2; ++j) {
+    if (2 * k + j >= cw) break;
+    float sum = 0.0, area = 0.0;
+    sum += a * res[0][2 * j];
+    area += a;
+    sum += a * res[0][2 * j + 1];
+    area += a;
+    sum += a * res[1][2 * j];
+    area += a;
+    sum += a * res[1][2 * j + 1];
+    area += a;
+    imageStore(F, co + y * cw + 2 * k + j, vec4(sum / area));
+    imageStore(U, co + y * cw + 2 * k + j, vec4(0.0));
+  }
+}
+
+// Fine texels 4k … 4k+3 of row y. Inside whole cells children 2I, 2I+1 take 3/4 of coarse I and
+// 1/4 of I − 1, I + 1 (exactly the reference's weights there); elsewhere, prolongOne.
+void prolong4(int k, int y, int fo, int fw, int co, int cw, Axis fax, Axis fay, Axis cax, Axis cay) {
+  const int x0 = 4 * k, c0 = 2 * k;
+  if (!(p.coarseShiftX > p.fineShiftX && whole(fax, x0, x0 + 3) && whole(cax, c0 - 1, c0 + 2))) {
+    for (int j = 0; j < 4; ++j) prolongOne(x0 + j, y, fo, fw, co, cw, fax, fay, cax, cay);
+    return;
+  }
+  int y0, y1;
+  float ty;
+  coarseTap(fay, cay, y, y0, y1, ty);
+  const int r0 = co + y0 * cw + c0 - 1, r1 = co + y1 * cw + c0 - 1;
+  vec4 a = vec4(texelFetch(uRead, r0).x, texelFetch(uRead, r0 + 1).x, texelFetch(uRead, r0 + 2).x,
+                texelFetch(uRead, r0 + 3).x);
+  vec4 b = vec4(texelFetch(uRead, r1).x, texelFetch(uRead, r1 + 1).x, texelFetch(uRead, r1 + 2).x,
+                texelFetch(uRead, r1 + 3).x);
+  // Lanes' (first, second) coarse texels: (c0−1, c0), (c0, c0+1), (c0, c0+1), (c0+1, c0+2).
+  const vec4 t = vec4(0.75, 0.25, 0.75, 0.25);
+  vec4 a0 = a.xyyz, a1 = a.yzzw, b0 = b.xyyz, b1 = b.yzzw;
+  vec4 top = a0 + t * (a1 - a0), bottom = b0 + t * (b1 - b0);
+  vec4 v = top + ty * (bottom - top);
+  const int i = fo + y * fw + x0;
+  imageStore(uWrite4, i >> 2, p.flag == 1u ? texelFetch(uRead4, i >> 2) + v : v);
+}
+
 void main() {
   const int x = int(gl_GlobalInvocationID.x), y = int(gl_GlobalInvocationID.y);
   const int fw = int(p.fineWidth), fh = int(p.fineHeight), fo = int(p.fineOffset);
@@ -119,47 +299,28 @@ void main() {
   const Axis fax = Axis(int(p.imageWidth), int(p.fineShiftX), fw), fay = Axis(int(p.imageHeight), int(p.fineShiftY), fh);
   const Axis cax = Axis(int(p.imageWidth), int(p.coarseShiftX), cw), cay = Axis(int(p.imageHeight), int(p.coarseShiftY), ch);
 
-  if (KERNEL == HEIGHTS_SMOOTH) {
+  if (KERNEL == HEIGHTS_SMOOTH4) {
+    const int x0 = x * 4, row0 = y * HEIGHTS_ROWS;
+    if (x0 >= fw || row0 >= fh) return;
+    smooth4(x0, row0, fo, fw, fh, fax, fay);
+  } else if (KERNEL == HEIGHTS_SMOOTH) {
     if (x >= fw || y >= fh) return;
     const bool fromScratch = p.flag == 1u;
     int i = fo + y * fw + x;
     float v = load(fromScratch, i);
     if (uint((x + y) & 1) == p.colour) {
       vec2 c = coupling(fromScratch, fo, fw, fh, fax, fay, x, y);
-      if (c.y > 0.0) v = (c.x + imageLoad(F, i).x) / c.y;
+      if (c.y > 0.0) v = (c.x + texelFetch(fRead, i).x) / c.y;
     }
     if (fromScratch) imageStore(U, i, vec4(v));
     else imageStore(S, i, vec4(v));
   } else if (KERNEL == HEIGHTS_RESTRICT) {
-    // (x, y): a coarse texel
-    if (x >= cw || y >= ch) return;
-    const int sx = p.coarseShiftX > p.fineShiftX ? 2 : 1, sy = p.coarseShiftY > p.fineShiftY ? 2 : 1;
-    float sum = 0.0, area = 0.0;
-    for (int fy = y * sy; fy < min(y * sy + sy, fh); ++fy)
-      for (int fx = x * sx; fx < min(x * sx + sx, fw); ++fx) {
-        int i = fo + fy * fw + fx;
-        float r = imageLoad(F, i).x;
-        if (p.flag == 1u) {
-          vec2 c = coupling(false, fo, fw, fh, fax, fay, fx, fy);
-          r -= c.y * imageLoad(U, i).x - c.x;
-        }
-        float a = axisWidth(fax, fx) * axisWidth(fay, fy);
-        sum += a * r;
-        area += a;
-      }
-    imageStore(F, co + y * cw + x, vec4(sum / area));
-    imageStore(U, co + y * cw + x, vec4(0.0));
+    if (x < cw && y < ch) restrictOne(x, y, fo, fw, fh, co, cw, fax, fay); // (x, y): a coarse texel
+  } else if (KERNEL == HEIGHTS_RESTRICT4) {
+    if (2 * x < cw && y < ch) restrict4(x, y, fo, fw, fh, co, cw, fax, fay);
+  } else if (KERNEL == HEIGHTS_PROLONG4) {
+    if (4 * x < fw && y < fh) prolong4(x, y, fo, fw, co, cw, fax, fay, cax, cay);
   } else {
-    if (x >= fw || y >= fh) return;
-    int x0, x1, y0, y1;
-    float tx, ty;
-    coarseTap(fay, cay, y, y0, y1, ty);
-    coarseTap(fax, cax, x, x0, x1, tx);
-    float a = imageLoad(U, co + y0 * cw + x0).x, b = imageLoad(U, co + y0 * cw + x1).x;
-    float c = imageLoad(U, co + y1 * cw + x0).x, d = imageLoad(U, co + y1 * cw + x1).x;
-    float top = a + tx * (b - a), bottom = c + tx * (d - c);
-    float v = top + ty * (bottom - top);
-    int i = fo + y * fw + x;
-    imageStore(U, i, vec4(p.flag == 1u ? imageLoad(U, i).x + v : v));
+    if (x < fw && y < fh) prolongOne(x, y, fo, fw, co, cw, fax, fay, cax, cay);
   }
 }

@@ -227,9 +227,11 @@ Runner addBenchCommand(CLI::App& app) {
   normals->add_flag("!--no-cpu", n->cpu, "Skip the --cpu reference column (prints 0)");
   addDeviceOptions(*normals, n->device);
   Runner render = addBenchRenderCommand(*bench);
-  return [n, normals, render] {
+  Runner heights = addBenchHeightsCommand(*bench);
+  return [n, normals, render, heights] {
     if (normals->parsed()) benchNormals(*n);
     render();
+    heights();
   };
 }
 

@@ -14,5 +14,6 @@ Runner addDevicesCommand(CLI::App& app);
 Runner addMaterialCommand(CLI::App& app);
 Runner addBenchCommand(CLI::App& app);
 Runner addBenchRenderCommand(CLI::App& bench); // `bench render`, registered by addBenchCommand
+Runner addBenchHeightsCommand(CLI::App& bench); // `bench heights`, likewise
 
 } // namespace vkdemo

@@ -244,7 +244,8 @@ std::vector<MultigridLevel> multigridLevels(int width, int height) {
   MultigridLevel l{width, height, 0, 0, 0};
   for (;;) {
     levels.push_back(l);
-    l.offset += size_t(l.width) * l.height;
+    // Offsets in whole groups of 4 texels: the shader reads and writes 4-texel vectors.
+    l.offset += (size_t(l.width) * l.height + 3) / 4 * 4;
     if (l.width == 1 && l.height == 1) break;
     if (l.width > 1) l.width = (l.width + 1) / 2, l.shiftX++;
     if (l.height > 1) l.height = (l.height + 1) / 2, l.shiftY++;

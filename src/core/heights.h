@@ -55,7 +55,7 @@ size_t multigridTexels(const std::vector<MultigridLevel>& levels); // total over
 // enough that the algebraic error is below 16-bit output precision on every test field
 // (HeightsCpu.ConvergesToTheLeastSquaresSolution measures it).
 struct MultigridSchedule {
-  int preSmooth = 2, postSmooth = 2, vCycles = 3;
+  int preSmooth = 2, postSmooth = 2, vCycles = 1;
 };
 
 // u (level 0, w×h) solving L u = f, by the schedule. Mean not removed.

@@ -15,12 +15,12 @@ double msSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-VkPipeline pipelineFor(const Context& ctx, HeightsPass& pass, int kernel, Wrap wrap) {
-  auto key = std::make_pair(kernel, wrap);
+VkPipeline pipelineFor(const Context& ctx, HeightsPass& pass, int kernel, Wrap wrap, int fromScratch) {
+  auto key = std::make_tuple(kernel, wrap, fromScratch);
   if (auto it = pass.pipelines.find(key); it != pass.pipelines.end()) return it->second;
-  int32_t constants[2] = {kernel, wrap == Wrap::Repeat ? WRAP_REPEAT : WRAP_CLAMP};
-  VkSpecializationMapEntry entries[2] = {{0, 0, 4}, {1, 4, 4}};
-  VkSpecializationInfo spec{2, entries, sizeof(constants), constants};
+  int32_t constants[3] = {kernel, wrap == Wrap::Repeat ? WRAP_REPEAT : WRAP_CLAMP, fromScratch};
+  VkSpecializationMapEntry entries[3] = {{0, 0, 4}, {1, 4, 4}, {2, 8, 4}};
+  VkSpecializationInfo spec{3, entries, sizeof(constants), constants};
   VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
   info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
   info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
@@ -63,38 +63,52 @@ struct Recorder {
     return p;
   }
   void dispatch(int kernel, const shader::HeightsParams& p, int width, int height) {
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelineFor(ctx, pass, kernel, solve.wrap));
+    const int fromScratch = kernel == HEIGHTS_SMOOTH4 ? int(p.flag) : 0;
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelineFor(ctx, pass, kernel, solve.wrap, fromScratch));
     vkCmdPushConstants(cmd, pass.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(p), &p);
     vkCmdDispatch(cmd, uint32_t((width + HEIGHTS_GROUP_X - 1) / HEIGHTS_GROUP_X), uint32_t(height), 1);
     VkMemoryBarrier2 barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
     barrier.srcStageMask = barrier.dstStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
     barrier.srcAccessMask = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
-    barrier.dstAccessMask = VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
+    barrier.dstAccessMask = VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_SAMPLED_READ_BIT |
+                            VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
     VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
     dep.memoryBarrierCount = 1;
     dep.pMemoryBarriers = &barrier;
     vkCmdPipelineBarrier2(cmd, &dep);
     dispatches++;
   }
-  void smooth(int l, int sweeps) {
-    const int next = l + 1 < int(solve.levels.size()) ? l + 1 : l;
-    shader::HeightsParams p = params(l, next);
-    for (int s = 0; s < sweeps; ++s)
-      for (uint32_t colour : {0u, 1u}) {
-        p.colour = colour;
-        p.flag = colour; // colour 0: u → scratch; colour 1: scratch → u
-        dispatch(HEIGHTS_SMOOTH, p, solve.levels[l].width, solve.levels[l].height);
-      }
+  void halfSweep(int l, uint32_t colour) {
+    const MultigridLevel& level = solve.levels[l];
+    shader::HeightsParams p = params(l, l + 1 < int(solve.levels.size()) ? l + 1 : l);
+    p.colour = colour;
+    p.flag = colour; // colour 0: u → scratch; colour 1: scratch → u
+    // Four columns an invocation where the rows are whole vec4s (HEIGHTS_SMOOTH4), else one.
+    if (level.width % 4 == 0)
+      dispatch(HEIGHTS_SMOOTH4, p, level.width / 4, (level.height + HEIGHTS_ROWS - 1) / HEIGHTS_ROWS);
+    else
+      dispatch(HEIGHTS_SMOOTH, p, level.width, level.height);
   }
+  void smooth(int l, int sweeps) {
+    for (int s = 0; s < sweeps; ++s) {
+      halfSweep(l, 0);
+      halfSweep(l, 1);
+    }
+  }
+  // The 4-wide kernels where the fine rows are whole vec4s.
   void restrictDown(int l, bool residual) {
     shader::HeightsParams p = params(l, l + 1);
     p.flag = residual ? 1 : 0;
-    dispatch(HEIGHTS_RESTRICT, p, solve.levels[l + 1].width, solve.levels[l + 1].height);
+    const MultigridLevel& coarse = solve.levels[l + 1];
+    if (solve.levels[l].width % 4 == 0) dispatch(HEIGHTS_RESTRICT4, p, (coarse.width + 1) / 2, coarse.height);
+    else dispatch(HEIGHTS_RESTRICT, p, coarse.width, coarse.height);
   }
   void prolongUp(int l, bool add) {
     shader::HeightsParams p = params(l, l + 1);
     p.flag = add ? 1 : 0;
-    dispatch(HEIGHTS_PROLONG, p, solve.levels[l].width, solve.levels[l].height);
+    const MultigridLevel& fine = solve.levels[l];
+    if (fine.width % 4 == 0) dispatch(HEIGHTS_PROLONG4, p, fine.width / 4, fine.height);
+    else dispatch(HEIGHTS_PROLONG, p, fine.width, fine.height);
   }
   void vCycle(int l) {
     if (l + 1 == int(solve.levels.size())) return;
@@ -115,21 +129,40 @@ struct Recorder {
   }
 };
 
+// Every binding of the set: which buffer, through which kind of view (heights.h).
+enum class Which { U, Scratch, F };
+struct ViewSpec {
+  VkDescriptorType type;
+  Which buffer;
+  VkFormat format;
+};
+constexpr VkDescriptorType kStorage = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER;
+constexpr VkDescriptorType kUniform = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+constexpr ViewSpec kViews[HEIGHTS_BINDINGS] = {
+    {kStorage, Which::U, VK_FORMAT_R32_SFLOAT},             {kStorage, Which::Scratch, VK_FORMAT_R32_SFLOAT},
+    {kStorage, Which::F, VK_FORMAT_R32_SFLOAT},             {kUniform, Which::U, VK_FORMAT_R32_SFLOAT},
+    {kUniform, Which::U, VK_FORMAT_R32G32B32A32_SFLOAT},    {kUniform, Which::Scratch, VK_FORMAT_R32_SFLOAT},
+    {kUniform, Which::Scratch, VK_FORMAT_R32G32B32A32_SFLOAT}, {kUniform, Which::F, VK_FORMAT_R32G32B32A32_SFLOAT},
+    {kStorage, Which::U, VK_FORMAT_R32G32B32A32_SFLOAT},    {kStorage, Which::Scratch, VK_FORMAT_R32G32B32A32_SFLOAT},
+    {kUniform, Which::F, VK_FORMAT_R32_SFLOAT},
+};
+
 } // namespace
 
 void createHeightsPass(const Context& ctx, HeightsPass& pass) {
   pass.module = loadShader(ctx, "heights.comp");
-  VkDescriptorSetLayoutBinding bindings[3];
-  for (uint32_t b = 0; b < 3; ++b)
-    bindings[b] = {b, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
-  createPipelineLayout(ctx, bindings, 3, {VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(shader::HeightsParams)},
-                       pass.setLayout, pass.layout);
-  VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, 12};
+  VkDescriptorSetLayoutBinding bindings[HEIGHTS_BINDINGS];
+  for (uint32_t b = 0; b < HEIGHTS_BINDINGS; ++b)
+    bindings[b] = {b, kViews[b].type, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+  createPipelineLayout(ctx, bindings, HEIGHTS_BINDINGS,
+                       {VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(shader::HeightsParams)}, pass.setLayout, pass.layout);
+  VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, 4 * HEIGHTS_BINDINGS},
+                                   {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 4 * HEIGHTS_BINDINGS}};
   VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
   poolInfo.flags = VK_DESCRIPTOR_POOL_CREATE_FREE_DESCRIPTOR_SET_BIT;
   poolInfo.maxSets = 4;
-  poolInfo.poolSizeCount = 1;
-  poolInfo.pPoolSizes = &size;
+  poolInfo.poolSizeCount = 2;
+  poolInfo.pPoolSizes = sizes;
   VK_CHECK(vkCreateDescriptorPool(ctx.device, &poolInfo, nullptr, &pass.pool));
 }
 
@@ -159,8 +192,9 @@ void createHeightsSolve(const Context& ctx, HeightsPass& pass, HeightsSolve& sol
   solve.height = height;
   solve.wrap = wrap;
   solve.levels = std::move(levels);
-  const VkDeviceSize bytes = VkDeviceSize(texels) * sizeof(float);
-  const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT;
+  // Whole 16-byte elements, so that every level's vec4s lie inside the RGBA32F views.
+  const VkDeviceSize bytes = (VkDeviceSize(texels) * sizeof(float) + 15) / 16 * 16;
+  const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
   // On failure part-way, destroyHeightsSolve releases what was made (null handles are skipped).
   try {
     createBuffer(ctx, solve.u, bytes, usage, MemoryUse::Readback);
@@ -171,23 +205,23 @@ void createHeightsSolve(const Context& ctx, HeightsPass& pass, HeightsSolve& sol
     alloc.descriptorSetCount = 1;
     alloc.pSetLayouts = &pass.setLayout;
     VK_CHECK(vkAllocateDescriptorSets(ctx.device, &alloc, &solve.set));
-    const Buffer* buffers[3] = {&solve.u, &solve.scratch, &solve.f};
-    const uint32_t bindings[3] = {HEIGHTS_BINDING_U, HEIGHTS_BINDING_SCRATCH, HEIGHTS_BINDING_F};
-    VkWriteDescriptorSet writes[3]{};
-    for (int i = 0; i < 3; ++i) {
+    VkWriteDescriptorSet writes[HEIGHTS_BINDINGS]{};
+    for (uint32_t i = 0; i < HEIGHTS_BINDINGS; ++i) {
+      const ViewSpec& spec = kViews[i];
+      const Buffer& buffer = spec.buffer == Which::U ? solve.u : spec.buffer == Which::Scratch ? solve.scratch : solve.f;
       VkBufferViewCreateInfo viewInfo{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
-      viewInfo.buffer = buffers[i]->buffer;
-      viewInfo.format = VK_FORMAT_R32_SFLOAT;
+      viewInfo.buffer = buffer.buffer;
+      viewInfo.format = spec.format;
       viewInfo.range = bytes;
       VK_CHECK(vkCreateBufferView(ctx.device, &viewInfo, nullptr, &solve.views[i]));
       writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
       writes[i].dstSet = solve.set;
-      writes[i].dstBinding = bindings[i];
+      writes[i].dstBinding = i;
       writes[i].descriptorCount = 1;
-      writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER;
+      writes[i].descriptorType = spec.type;
       writes[i].pTexelBufferView = &solve.views[i];
     }
-    vkUpdateDescriptorSets(ctx.device, 3, writes, 0, nullptr);
+    vkUpdateDescriptorSets(ctx.device, HEIGHTS_BINDINGS, writes, 0, nullptr);
   } catch (...) {
     destroyHeightsSolve(ctx, pass, solve);
     throw;
@@ -210,6 +244,15 @@ int recordHeightsSolve(VkCommandBuffer cmd, const Context& ctx, HeightsPass& pas
   r.fullMultigrid();
   hostReadBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT);
   return r.dispatches;
+}
+
+void recordHeightsStep(VkCommandBuffer cmd, const Context& ctx, HeightsPass& pass, const HeightsSolve& solve,
+                       HeightsStep step, int level) {
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pass.layout, 0, 1, &solve.set, 0, nullptr);
+  Recorder r{cmd, ctx, pass, solve, {}};
+  if (step == HeightsStep::Smooth) r.halfSweep(level, 0);
+  else if (step == HeightsStep::Restrict) r.restrictDown(level, true);
+  else r.prolongUp(level, true);
 }
 
 std::vector<float> integrateHeightsGpu(const Context& ctx, HeightsPass& pass, const GradientField& g, Wrap wrap,

@@ -5,10 +5,11 @@
 #pragma once
 #include "core/heights.h"
 #include "gpu/resources.h"
+#include "heights.h"
 
 #include <array>
 #include <map>
-#include <utility>
+#include <tuple>
 
 namespace vkdemo {
 
@@ -17,7 +18,7 @@ struct HeightsPass {
   VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
   VkPipelineLayout layout = VK_NULL_HANDLE;
   VkDescriptorPool pool = VK_NULL_HANDLE;
-  std::map<std::pair<int, Wrap>, VkPipeline> pipelines; // (kernel, wrap), created on first use
+  std::map<std::tuple<int, Wrap, int>, VkPipeline> pipelines; // (kernel, wrap, source), created on first use
 };
 
 void createHeightsPass(const Context& ctx, HeightsPass& pass);
@@ -30,7 +31,7 @@ struct HeightsSolve {
   Wrap wrap = Wrap::Repeat;
   std::vector<MultigridLevel> levels;
   Buffer u, scratch, f;
-  std::array<VkBufferView, 3> views{};
+  std::array<VkBufferView, HEIGHTS_BINDINGS> views{}; // one per binding (heights.h)
   VkDescriptorSet set = VK_NULL_HANDLE;
 };
 
@@ -44,6 +45,12 @@ size_t heightsMaxTexels(const Context& ctx);
 // flushed. Ends with the shader writes to u made visible to the host. Returns the dispatch count.
 int recordHeightsSolve(VkCommandBuffer cmd, const Context& ctx, HeightsPass& pass, const HeightsSolve& solve,
                         const MultigridSchedule& schedule = {});
+
+// One half-sweep of smoothing, one residual restriction from `level` to the next, or one
+// prolongation onto `level`: the benchmark times each alone (recordHeightsSolve is made of them).
+enum class HeightsStep { Smooth, Restrict, Prolong };
+void recordHeightsStep(VkCommandBuffer cmd, const Context& ctx, HeightsPass& pass, const HeightsSolve& solve,
+                       HeightsStep step, int level);
 
 struct HeightsStats {
   double solveMs = 0;  // GPU time of the solve (timestamp queries)
