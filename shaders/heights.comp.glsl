@@ -267,29 +267,44 @@ void restrict4(int k, int y, int fo, int fw, int fh, int co, int cw, Axis fax, A
   }
 }
 
-// Fine texels 4k … 4k+3 of row y. Inside whole cells children 2I, 2I+1 take 3/4 of coarse I and
-// 1/4 of I − 1, I + 1 (exactly the reference's weights there); elsewhere, prolongOne.
-void prolong4(int k, int y, int fo, int fw, int co, int cw, Axis fax, Axis fay, Axis cax, Axis cay) {
+// Fine texels 4k … 4k+3 of rows row0 … row0+HEIGHTS_ROWS−1 (walking down, as smooth4 does, so
+// the set-up is paid once for 32 texels). Inside whole cells children 2I, 2I+1 take 3/4 of coarse
+// I and 1/4 of I − 1, I + 1 (exactly the reference's weights there); elsewhere, prolongOne.
+void prolong4(int k, int row0, int fo, int fw, int fh, int co, int cw, Axis fax, Axis fay, Axis cax, Axis cay) {
   const int x0 = 4 * k, c0 = 2 * k;
+  const int rowEnd = min(row0 + HEIGHTS_ROWS, fh);
   if (!(p.coarseShiftX > p.fineShiftX && whole(fax, x0, x0 + 3) && whole(cax, c0 - 1, c0 + 2))) {
-    for (int j = 0; j < 4; ++j) prolongOne(x0 + j, y, fo, fw, co, cw, fax, fay, cax, cay);
+    for (int y = row0; y < rowEnd; ++y)
+      for (int j = 0; j < 4; ++j) prolongOne(x0 + j, y, fo, fw, co, cw, fax, fay, cax, cay);
     return;
   }
-  int y0, y1;
-  float ty;
-  coarseTap(fay, cay, y, y0, y1, ty);
-  const int r0 = co + y0 * cw + c0 - 1, r1 = co + y1 * cw + c0 - 1;
-  vec4 a = vec4(texelFetch(uRead, r0).x, texelFetch(uRead, r0 + 1).x, texelFetch(uRead, r0 + 2).x,
-                texelFetch(uRead, r0 + 3).x);
-  vec4 b = vec4(texelFetch(uRead, r1).x, texelFetch(uRead, r1 + 1).x, texelFetch(uRead, r1 + 2).x,
-                texelFetch(uRead, r1 + 3).x);
   // Lanes' (first, second) coarse texels: (c0−1, c0), (c0, c0+1), (c0, c0+1), (c0+1, c0+2).
   const vec4 t = vec4(0.75, 0.25, 0.75, 0.25);
-  vec4 a0 = a.xyyz, a1 = a.yzzw, b0 = b.xyyz, b1 = b.yzzw;
-  vec4 top = a0 + t * (a1 - a0), bottom = b0 + t * (b1 - b0);
-  vec4 v = top + ty * (bottom - top);
-  const int i = fo + y * fw + x0;
-  imageStore(uWrite4, i >> 2, p.flag == 1u ? texelFetch(uRead4, i >> 2) + v : v);
+  [[unroll]] for (int i = 0; i < HEIGHTS_ROWS; ++i) {
+    const int y = row0 + i;
+    if (y >= rowEnd) break;
+    int y0, y1;
+    float ty;
+    const int parent = y >> 1;
+    if (p.coarseShiftY > p.fineShiftY && whole(fay, y, y) && whole(cay, parent - 1, parent + 1)) {
+      // As on x: row 2J between J − 1 and J at 3/4, row 2J + 1 between J and J + 1 at 1/4.
+      y0 = (y & 1) == 0 ? parent - 1 : parent;
+      y1 = y0 + 1;
+      ty = (y & 1) == 0 ? 0.75 : 0.25;
+    } else {
+      coarseTap(fay, cay, y, y0, y1, ty);
+    }
+    const int r0 = co + y0 * cw + c0 - 1, r1 = co + y1 * cw + c0 - 1;
+    vec4 a = vec4(texelFetch(uRead, r0).x, texelFetch(uRead, r0 + 1).x, texelFetch(uRead, r0 + 2).x,
+                  texelFetch(uRead, r0 + 3).x);
+    vec4 b = vec4(texelFetch(uRead, r1).x, texelFetch(uRead, r1 + 1).x, texelFetch(uRead, r1 + 2).x,
+                  texelFetch(uRead, r1 + 3).x);
+    vec4 a0 = a.xyyz, a1 = a.yzzw, b0 = b.xyyz, b1 = b.yzzw;
+    vec4 top = a0 + t * (a1 - a0), bottom = b0 + t * (b1 - b0);
+    vec4 v = top + ty * (bottom - top);
+    const int i4 = (fo + y * fw + x0) >> 2;
+    imageStore(uWrite4, i4, p.flag == 1u ? texelFetch(uRead4, i4) + v : v);
+  }
 }
 
 void main() {
@@ -319,7 +334,7 @@ void main() {
   } else if (KERNEL == HEIGHTS_RESTRICT4) {
     if (2 * x < cw && y < ch) restrict4(x, y, fo, fw, fh, co, cw, fax, fay);
   } else if (KERNEL == HEIGHTS_PROLONG4) {
-    if (4 * x < fw && y < fh) prolong4(x, y, fo, fw, co, cw, fax, fay, cax, cay);
+    if (4 * x < fw && y * HEIGHTS_ROWS < fh) prolong4(x, y * HEIGHTS_ROWS, fo, fw, fh, co, cw, fax, fay, cax, cay);
   } else {
     if (x < fw && y < fh) prolongOne(x, y, fo, fw, co, cw, fax, fay, cax, cay);
   }

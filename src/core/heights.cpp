@@ -1,6 +1,8 @@
 #include "core/heights.h"
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <cmath>
@@ -220,8 +222,25 @@ struct Solver {
 bool heightsWrapSupported(Wrap wrap) { return wrap == Wrap::Repeat || wrap == Wrap::Clamp; }
 
 std::vector<float> poissonRhs(const GradientField& g, Wrap wrap) {
+  std::vector<float> f(size_t(g.width) * g.height);
+  poissonRhs(g, wrap, f.data());
+  return f;
+}
+
+void removeMean(std::vector<float>& u) {
+  double sum = tbb::parallel_reduce(
+      tbb::blocked_range<size_t>(0, u.size()), 0.0,
+      [&](const tbb::blocked_range<size_t>& r, double acc) {
+        for (size_t i = r.begin(); i < r.end(); ++i) acc += u[i];
+        return acc;
+      },
+      std::plus<double>());
+  const double mean = u.empty() ? 0.0 : sum / double(u.size());
+  tbb::parallel_for(size_t(0), u.size(), [&](size_t i) { u[i] = float(u[i] - mean); });
+}
+
+void poissonRhs(const GradientField& g, Wrap wrap, float* f) {
   const int w = g.width, h = g.height;
-  std::vector<float> f(size_t(w) * h);
   forRows(h, [&](int y) {
     for (int x = 0; x < w; ++x) {
       size_t i = size_t(y) * w + x;
@@ -235,7 +254,6 @@ std::vector<float> poissonRhs(const GradientField& g, Wrap wrap) {
       f[i] = -flux;
     }
   });
-  return f;
 }
 
 std::vector<MultigridLevel> multigridLevels(int width, int height) {
@@ -291,20 +309,25 @@ double relativeResidual(const std::vector<float>& u, const std::vector<float>& f
 
 std::vector<float> integrateHeightsCpu(const GradientField& g, Wrap wrap, const MultigridSchedule& schedule) {
   std::vector<float> u = solvePoissonCpu(poissonRhs(g, wrap), g.width, g.height, wrap, schedule);
-  double mean = 0;
-  for (float v : u) mean += v;
-  mean /= double(u.size());
-  for (float& v : u) v = float(v - mean);
+  removeMean(u);
   return u;
 }
 
 std::vector<float> normaliseHeights(const std::vector<float>& u, double& range) {
-  auto [lo, hi] = std::minmax_element(u.begin(), u.end());
-  range = u.empty() ? 0.0 : double(*hi) - double(*lo);
+  using Bounds = std::pair<float, float>;
+  Bounds b = tbb::parallel_reduce(
+      tbb::blocked_range<size_t>(0, u.size()), Bounds{INFINITY, -INFINITY},
+      [&](const tbb::blocked_range<size_t>& r, Bounds acc) {
+        for (size_t i = r.begin(); i < r.end(); ++i) acc = {std::min(acc.first, u[i]), std::max(acc.second, u[i])};
+        return acc;
+      },
+      [](Bounds a, Bounds c) { return Bounds{std::min(a.first, c.first), std::max(a.second, c.second)}; });
+  range = u.empty() ? 0.0 : double(b.second) - double(b.first);
   std::vector<float> out(u.size(), 0.0f);
   if (range <= 0) return out;
-  const double low = *lo, scale = 1.0 / range;
-  for (size_t i = 0; i < u.size(); ++i) out[i] = float(std::clamp((double(u[i]) - low) * scale, 0.0, 1.0));
+  const double low = b.first, scale = 1.0 / range;
+  tbb::parallel_for(size_t(0), u.size(),
+                    [&](size_t i) { out[i] = float(std::clamp((double(u[i]) - low) * scale, 0.0, 1.0)); });
   return out;
 }
 

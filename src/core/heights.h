@@ -35,8 +35,12 @@ inline void normalToGradient(float nx, float ny, float nz, float strength, float
 // Only repeat and clamp: mirror's edge pairs are the clamp problem's (a mirrored copy adds nothing).
 bool heightsWrapSupported(Wrap wrap);
 
-// f = −Σ_b ĝ_ab, the right-hand side of L u = f.
+// f = −Σ_b ĝ_ab, the right-hand side of L u = f, into `f` (width × height floats).
+void poissonRhs(const GradientField& g, Wrap wrap, float* f);
 std::vector<float> poissonRhs(const GradientField& g, Wrap wrap);
+
+// u − mean(u), in place.
+void removeMean(std::vector<float>& u);
 
 // One level of the multigrid hierarchy: level 0 is the image; each next level halves every
 // dimension larger than 1 (rounding up). Levels share one buffer each for u, scratch and f.
@@ -55,7 +59,7 @@ size_t multigridTexels(const std::vector<MultigridLevel>& levels); // total over
 // enough that the algebraic error is below 16-bit output precision on every test field
 // (HeightsCpu.ConvergesToTheLeastSquaresSolution measures it).
 struct MultigridSchedule {
-  int preSmooth = 2, postSmooth = 2, vCycles = 1;
+  int preSmooth = 2, postSmooth = 2, vCycles = 2;
 };
 
 // u (level 0, w×h) solving L u = f, by the schedule. Mean not removed.

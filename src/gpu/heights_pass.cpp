@@ -107,7 +107,8 @@ struct Recorder {
     shader::HeightsParams p = params(l, l + 1);
     p.flag = add ? 1 : 0;
     const MultigridLevel& fine = solve.levels[l];
-    if (fine.width % 4 == 0) dispatch(HEIGHTS_PROLONG4, p, fine.width / 4, fine.height);
+    if (fine.width % 4 == 0)
+      dispatch(HEIGHTS_PROLONG4, p, fine.width / 4, (fine.height + HEIGHTS_ROWS - 1) / HEIGHTS_ROWS);
     else dispatch(HEIGHTS_PROLONG, p, fine.width, fine.height);
   }
   void vCycle(int l) {
@@ -265,8 +266,7 @@ std::vector<float> integrateHeightsGpu(const Context& ctx, HeightsPass& pass, co
     createGpuTimer(ctx, timer, 1);
     HeightsStats local;
     auto t0 = std::chrono::steady_clock::now();
-    std::vector<float> f = poissonRhs(g, wrap);
-    std::memcpy(solve.f.mapped, f.data(), f.size() * sizeof(float));
+    poissonRhs(g, wrap, static_cast<float*>(solve.f.mapped));
     flushBuffer(ctx, solve.f);
     local.uploadMs = msSince(t0);
 
@@ -282,10 +282,7 @@ std::vector<float> integrateHeightsGpu(const Context& ctx, HeightsPass& pass, co
     invalidateBuffer(ctx, solve.u);
     const float* level0 = static_cast<const float*>(solve.u.mapped);
     u.assign(level0, level0 + size_t(g.width) * g.height);
-    double mean = 0;
-    for (float v : u) mean += v;
-    mean /= double(u.size());
-    for (float& v : u) v = float(v - mean);
+    removeMean(u);
     local.downloadMs = msSince(t0);
     if (stats) *stats = local;
   } catch (...) {
