@@ -11,7 +11,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <future>
 #include <map>
+#include <memory>
 
 namespace vkdemo {
 namespace {
@@ -46,12 +48,32 @@ void writeHeights(const std::string& path, int width, int height, const std::vec
   writer.commit();
 }
 
+// The device, the pass and its pipelines, made on another thread while the image decodes.
+struct GpuReady {
+  GpuSession session;
+  HeightsPass pass;
+  GpuReady(const DeviceOptions& device, Wrap wrap) : session(device, false) {
+    createHeightsPass(session.ctx(), pass);
+    prepareHeightsPipelines(session.ctx(), pass, wrap);
+  }
+  ~GpuReady() {
+    if (pass.module != VK_NULL_HANDLE) destroyHeightsPass(session.ctx(), pass);
+  }
+  // Destroys everything, then reports validation errors (GpuSession::finish).
+  void finish() {
+    destroyHeightsPass(session.ctx(), pass);
+    session.finish();
+  }
+};
+
 } // namespace
 
 HeightsTimes runHeights(const HeightsOptions& o, bool quiet) {
   HeightsTimes times;
   auto start = Clock::now();
   checkOutputPath(o.output); // fail before any work
+  std::future<std::unique_ptr<GpuReady>> gpu;
+  if (!o.cpu) gpu = std::async(std::launch::async, [&] { return std::make_unique<GpuReady>(o.device, o.wrap); });
   GradientField g =
       withLibraryStderrFolded([&] { return readNormalMapGradients(o.input, o.strength, o.convention); });
   auto decoded = Clock::now();
@@ -61,21 +83,13 @@ HeightsTimes runHeights(const HeightsOptions& o, bool quiet) {
   if (o.cpu) {
     u = integrateHeightsCpu(g, o.wrap);
   } else {
-    GpuSession session(o.device, false);
-    HeightsPass pass;
-    createHeightsPass(session.ctx(), pass);
-    try {
-      HeightsStats stats;
-      u = integrateHeightsGpu(session.ctx(), pass, g, o.wrap, &stats);
-      times.solveMs = stats.solveMs;
-      times.uploadMs = stats.uploadMs;
-      times.downloadMs = stats.downloadMs;
-    } catch (...) {
-      destroyHeightsPass(session.ctx(), pass);
-      throw;
-    }
-    destroyHeightsPass(session.ctx(), pass);
-    session.finish();
+    std::unique_ptr<GpuReady> ready = gpu.get();
+    HeightsStats stats;
+    u = integrateHeightsGpu(ready->session.ctx(), ready->pass, g, o.wrap, &stats);
+    times.solveMs = stats.solveMs;
+    times.uploadMs = stats.uploadMs;
+    times.downloadMs = stats.downloadMs;
+    ready->finish();
   }
   auto solved = Clock::now();
   times.solveWallMs = msBetween(decoded, solved);

@@ -167,6 +167,12 @@ void createHeightsPass(const Context& ctx, HeightsPass& pass) {
   VK_CHECK(vkCreateDescriptorPool(ctx.device, &poolInfo, nullptr, &pass.pool));
 }
 
+void prepareHeightsPipelines(const Context& ctx, HeightsPass& pass, Wrap wrap) {
+  for (int kernel : {HEIGHTS_SMOOTH, HEIGHTS_RESTRICT, HEIGHTS_PROLONG, HEIGHTS_RESTRICT4, HEIGHTS_PROLONG4})
+    pipelineFor(ctx, pass, kernel, wrap, 0);
+  for (int fromScratch : {0, 1}) pipelineFor(ctx, pass, HEIGHTS_SMOOTH4, wrap, fromScratch);
+}
+
 void destroyHeightsPass(const Context& ctx, HeightsPass& pass) {
   for (auto& [key, pipeline] : pass.pipelines) vkDestroyPipeline(ctx.device, pipeline, nullptr);
   vkDestroyDescriptorPool(ctx.device, pass.pool, nullptr);

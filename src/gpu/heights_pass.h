@@ -22,6 +22,9 @@ struct HeightsPass {
 };
 
 void createHeightsPass(const Context& ctx, HeightsPass& pass);
+// Creates every pipeline a solve with `wrap` may use now rather than on first use, so that the
+// compilation can overlap other work (the command does it while the image decodes).
+void prepareHeightsPipelines(const Context& ctx, HeightsPass& pass, Wrap wrap);
 void destroyHeightsPass(const Context& ctx, HeightsPass& pass);
 
 // The buffers of one solve: every multigrid level of u (host-readable), scratch (device) and f
