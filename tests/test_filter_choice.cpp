@@ -82,6 +82,13 @@ TEST(FilterChoice, QuantisationStepComesFromTheData) {
   HeightField coarse = quantised(smooth, 16);
   for (float& v : coarse.h) v = std::round(v * 65535.0f / 4.0f) * 4.0f / 65535.0f;
   EXPECT_NEAR(quantisationStep(coarse), 4.0 / 65535.0, 1e-12);
+  // Off the grid of codes (the luma of a colour image mixes three channels): one code's step.
+  HeightField mixed = quantised(smooth, 16);
+  for (size_t k = 0; k < mixed.h.size(); ++k) mixed.h[k] += float(k % 3) * 0.3f / 65535.0f;
+  EXPECT_DOUBLE_EQ(quantisationStep(mixed), 1.0 / 65535.0);
+  HeightField mixed8 = quantised(smooth, 8);
+  for (size_t k = 0; k < mixed8.h.size(); ++k) mixed8.h[k] += float(k % 3) * 0.3f / 255.0f;
+  EXPECT_DOUBLE_EQ(quantisationStep(mixed8), 1.0 / 255.0);
   // Single floats: no step. Half floats in [0.25, 0.5): steps of 2^-12.
   EXPECT_EQ(quantisationStep(smooth), 0.0);
   HeightField half = smooth;
