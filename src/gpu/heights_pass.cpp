@@ -182,11 +182,6 @@ void destroyHeightsPass(const Context& ctx, HeightsPass& pass) {
   pass = {};
 }
 
-size_t heightsMaxTexels(const Context& ctx) {
-  // The levels add up to at most 4/3 of the image (a third more, plus rounding up on odd sizes).
-  return size_t(ctx.properties.limits.maxTexelBufferElements) * 3 / 4 - 64;
-}
-
 void createHeightsSolve(const Context& ctx, HeightsPass& pass, HeightsSolve& solve, int width, int height, Wrap wrap) {
   if (!heightsWrapSupported(wrap)) throw std::runtime_error("heights: wrap must be repeat or clamp");
   std::vector<MultigridLevel> levels = multigridLevels(width, height);

@@ -41,8 +41,6 @@ struct HeightsSolve {
 // Throws when the levels do not fit the device's texel buffers (maxTexelBufferElements floats).
 void createHeightsSolve(const Context& ctx, HeightsPass& pass, HeightsSolve& solve, int width, int height, Wrap wrap);
 void destroyHeightsSolve(const Context& ctx, HeightsPass& pass, HeightsSolve& solve);
-// The largest image (texels) the device's texel buffers hold with every level.
-size_t heightsMaxTexels(const Context& ctx);
 
 // Records full multigrid and the schedule's V-cycles; f (level 0) must have been written and
 // flushed. Ends with the shader writes to u made visible to the host. Returns the dispatch count.
