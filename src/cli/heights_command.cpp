@@ -48,13 +48,13 @@ void writeHeights(const std::string& path, int width, int height, const std::vec
   writer.commit();
 }
 
-// The device, the pass and its pipelines, made on another thread while the image decodes.
+// The device, the pass and its compiled pipelines, made on another thread while the image decodes.
 struct GpuReady {
   GpuSession session;
   HeightsPass pass;
   GpuReady(const DeviceOptions& device, Wrap wrap) : session(device, false) {
     createHeightsPass(session.ctx(), pass);
-    prepareHeightsPipelines(session.ctx(), pass, wrap);
+    warmHeightsPipelines(session.ctx(), pass, wrap);
   }
   ~GpuReady() {
     if (pass.module != VK_NULL_HANDLE) destroyHeightsPass(session.ctx(), pass);

@@ -167,12 +167,6 @@ void createHeightsPass(const Context& ctx, HeightsPass& pass) {
   VK_CHECK(vkCreateDescriptorPool(ctx.device, &poolInfo, nullptr, &pass.pool));
 }
 
-void prepareHeightsPipelines(const Context& ctx, HeightsPass& pass, Wrap wrap) {
-  for (int kernel : {HEIGHTS_SMOOTH, HEIGHTS_RESTRICT, HEIGHTS_PROLONG, HEIGHTS_RESTRICT4, HEIGHTS_PROLONG4})
-    pipelineFor(ctx, pass, kernel, wrap, 0);
-  for (int fromScratch : {0, 1}) pipelineFor(ctx, pass, HEIGHTS_SMOOTH4, wrap, fromScratch);
-}
-
 void destroyHeightsPass(const Context& ctx, HeightsPass& pass) {
   for (auto& [key, pipeline] : pass.pipelines) vkDestroyPipeline(ctx.device, pipeline, nullptr);
   vkDestroyDescriptorPool(ctx.device, pass.pool, nullptr);
@@ -255,6 +249,12 @@ void recordHeightsStep(VkCommandBuffer cmd, const Context& ctx, HeightsPass& pas
   if (step == HeightsStep::Smooth) r.halfSweep(level, 0);
   else if (step == HeightsStep::Restrict) r.restrictDown(level, true);
   else r.prolongUp(level, true);
+}
+
+void warmHeightsPipelines(const Context& ctx, HeightsPass& pass, Wrap wrap) {
+  const int n = 64;
+  GradientField flat{n, n, std::vector<float>(size_t(n) * n, 0.0f), std::vector<float>(size_t(n) * n, 0.0f)};
+  integrateHeightsGpu(ctx, pass, flat, wrap);
 }
 
 std::vector<float> integrateHeightsGpu(const Context& ctx, HeightsPass& pass, const GradientField& g, Wrap wrap,

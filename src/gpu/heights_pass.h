@@ -22,9 +22,11 @@ struct HeightsPass {
 };
 
 void createHeightsPass(const Context& ctx, HeightsPass& pass);
-// Creates every pipeline a solve with `wrap` may use now rather than on first use, so that the
-// compilation can overlap other work (the command does it while the image decodes).
-void prepareHeightsPipelines(const Context& ctx, HeightsPass& pass, Wrap wrap);
+// Runs a small solve with `wrap` (64×64: every kernel, 4-wide and per-texel), so that each
+// pipeline is compiled before the real one: llvmpipe compiles a compute shader's machine code at
+// its first dispatch, about 2 s for these at 4096² on the 2-core machine, which the command hides
+// behind the image's decoding.
+void warmHeightsPipelines(const Context& ctx, HeightsPass& pass, Wrap wrap);
 void destroyHeightsPass(const Context& ctx, HeightsPass& pass);
 
 // The buffers of one solve: every multigrid level of u (host-readable), scratch (device) and f
