@@ -374,11 +374,13 @@ Runner addBenchCommand(CLI::App& app) {
   tangents->add_flag("!--no-blender", t->blender, "Skip the Blender comparison");
   Runner render = addBenchRenderCommand(*bench);
   Runner load = addBenchLoadCommand(*bench);
-  return [n, normals, t, tangents, render, load] {
+  Runner heights = addBenchHeightsCommand(*bench);
+  return [n, normals, t, tangents, render, load, heights] {
     if (normals->parsed()) benchNormals(*n);
     if (tangents->parsed()) benchTangents(*t);
     render();
     load();
+    heights();
   };
 }
 

@@ -139,11 +139,14 @@ PreparedScene prepareScene(RenderOptions& o) {
     return p;
   }
   GltfLoadReport report;
-  p.scene = loadGltf(o.model, &report, o.tangents == "average" ? TangentMethod::Average : TangentMethod::MikkTSpace);
+  // libpng and tinygltf print to stderr on broken images: their words join the one-line error.
+  p.scene = foldingLibraryStderr([&] {
+    return loadGltf(o.model, &report, o.tangents == "average" ? TangentMethod::Average : TangentMethod::MikkTSpace);
+  });
   for (const std::string& w : report.warnings) std::fprintf(stderr, "vkdemo: warning: %s\n", w.c_str());
   const Bounds bounds = sceneBounds(p.scene);
   if (!o.heightFile.empty()) {
-    HeightField field = readHeightField(o.heightFile);
+    HeightField field = readHeightFieldOneLine(o.heightFile);
     SceneImage heights;
     heights.name = o.heightFile;
     heights.width = field.width;

@@ -249,17 +249,20 @@ HeightField readHeightField(const std::string& path, Channel channel, const Deco
   return field;
 }
 
-HeightField readHeightFieldOneLine(const std::string& path, Channel channel, const DecodeLimits& limits) {
+void runFoldingLibraryStderr(const std::function<void()>& read) {
   StderrHold hold;
-  if (!hold.holding()) return readHeightField(path, channel, limits);
+  if (!hold.holding()) return read();
   try {
-    HeightField field = readHeightField(path, channel, limits);
+    read();
     if (std::string text = hold.release(); !text.empty()) std::fprintf(stderr, "%s\n", text.c_str());
-    return field;
   } catch (const InputError& e) {
     std::string text = hold.release();
     throw InputError(text.empty() ? std::string(e.what()) : std::string(e.what()) + ": " + text);
   }
+}
+
+HeightField readHeightFieldOneLine(const std::string& path, Channel channel, const DecodeLimits& limits) {
+  return foldingLibraryStderr([&] { return readHeightField(path, channel, limits); });
 }
 
 void checkOutputPath(const std::string& path) {

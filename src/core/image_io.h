@@ -6,7 +6,9 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <functional>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -39,6 +41,16 @@ HeightField readHeightField(const std::string& path, Channel channel = Channel::
 // is held (an abort, a sanitizer report), what was held is passed on to the real stderr.
 HeightField readHeightFieldOneLine(const std::string& path, Channel channel = Channel::Luma,
                                    const DecodeLimits& limits = {});
+
+// Runs `read` with stderr held: what a library prints there meanwhile (libpng's "libpng error:
+// ...") is folded into an InputError's one line, printed unchanged if `read` succeeds, and
+// copied to the real stderr should the process die first (a crash report is never swallowed).
+void runFoldingLibraryStderr(const std::function<void()>& read);
+template <class Read> auto foldingLibraryStderr(Read read) -> decltype(read()) {
+  std::optional<decltype(read())> result;
+  runFoldingLibraryStderr([&] { result.emplace(read()); });
+  return std::move(*result);
+}
 
 // Checks, before any work, that `path` can be written: its folder exists and an OpenImageIO
 // plugin that writes through vkdemo's checked file writes its extension. Throws InputError otherwise.
