@@ -208,10 +208,10 @@ TEST(OptionChecks, NonFiniteAndOutOfRangeNumbersAreRefused) {
   } cases[] = {
       {{"--camera", "25,nan,4.6"}, "--camera: elevation must be a finite number in (-90, 90), not nan"},
       {{"--camera", "inf,28,4.6"}, "--camera: azimuth must be a finite number, not inf"},
-      {{"--camera", "25,28,nan"}, "--camera: distance must be a finite number in (0.1, 100), not nan"},
+      {{"--camera", "25,28,nan"}, "--camera: distance must be a finite number in (0, 10000000), not nan"},
       {{"--light", "-40,nan"}, "--light: elevation must be a finite number from -90 to 90, not nan"},
       {{"--light", "-inf,35"}, "--light: azimuth must be a finite number, not -inf"},
-      {{"--height-scale", "nan"}, "--height-scale: must be a finite number from 0 to 1, not nan"},
+      {{"--height-scale", "nan"}, "--height-scale: must be a finite number from 0 to 1000000, not nan"},
       {{"--edge-px", "nan"}, "--edge-px: must be a finite number from 0.5 to 1000, not nan"},
       {{"--tess-level", "nan"}, "--tess-level: must be a finite number from 1 to 64, not nan"},
       {{"--tess-level", "inf"}, "--tess-level: must be a finite number from 1 to 64, not inf"},
@@ -219,7 +219,7 @@ TEST(OptionChecks, NonFiniteAndOutOfRangeNumbersAreRefused) {
       {{"--texture-size", "1e9"}, "--texture-size: must be an integer from 16 to 8192, not 1e9"},
       {{"--device", "-1"}, "--device: must be an integer from 0 to 2147483647, not -1"},
       {{"normals", h, "-o", out, "--strength", "nan"}, "--strength: must be a finite number from 0.001 to 10000, not nan"},
-      {{"normals", h, "-o", out, "--filter", "laplace"}, "--filter: 'laplace' is not one of central, central4, scharr, sobel"},
+      {{"normals", h, "-o", out, "--filter", "laplace"}, "--filter: laplace not in {auto,central,central4,sobel,scharr}"},
       {{"normals", h, "-o", out, "--max-texels", "nan"}, "--max-texels: must be an integer"},
       {{"material", "--size", "inf"}, "--size: must be an integer from 16 to 8192, not inf"},
   };
