@@ -483,10 +483,10 @@ protected:
   // place in its cell (over the sphere's inner disc). Partners sit `offsets` row pitches to the
   // right (the row pitch measured between the geometry spheres of one column); the best of ±6 px
   // around each absorbs rounding, never a wrong frame. Returns the worst cell's mean.
-  double worstCell(const Scene& scene, const std::vector<float>& offsets, const char* what) {
+  double worstCell(const Scene& scene, const std::vector<float>& offsets, const char* what, bool seedFrame = false) {
     ViewSettings view = frontView(scene, 0.0f, 0.0f, 4.0f);
-    auto geometry = renderDebug(scene, DebugChannel::GeometryNormal, view, kSize, kSize);
-    auto normals = renderDebug(scene, DebugChannel::Normal, view, kSize, kSize);
+    auto geometry = renderDebug(scene, DebugChannel::GeometryNormal, view, kSize, kSize, seedFrame);
+    auto normals = renderDebug(scene, DebugChannel::Normal, view, kSize, kSize, seedFrame);
     auto spheres = findGeometrySpheres(geometry, kSize, kSize);
     std::vector<int> gaps;
     for (const glm::ivec4& a : spheres)
@@ -553,6 +553,16 @@ TEST_F(KhronosCells, NormalMappedCellsMatchGeometry) {
     for (SceneObject& o : negated.objects)
       for (Vertex& v : o.mesh.vertices) v.tangent.w = -v.tangent.w;
     EXPECT_GT(worstCell(negated, m.pitches, (m.name + ", tangent w negated").c_str()), kWrongAtLeast) << m.name;
+  }
+}
+
+// NormalTangentTest has no TANGENT: it passes the cell test with either method of making them,
+// each shaded with its own transform (MikkTSpace's interpolated frame, the seed's Gram-Schmidt).
+TEST_F(KhronosCells, GeneratedTangentsOfBothMethodsPass) {
+  for (TangentMethod method : {TangentMethod::MikkTSpace, TangentMethod::Average}) {
+    Scene scene = loadGltf(asset("NormalTangentTest", "NormalTangentTest.glb"), nullptr, method);
+    const std::string what = std::string("NormalTangentTest, ") + toString(method);
+    EXPECT_LT(worstCell(scene, {0.803f}, what.c_str(), method == TangentMethod::Average), 4.0) << what;
   }
 }
 
