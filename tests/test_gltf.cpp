@@ -714,4 +714,32 @@ TEST(GltfCli, EveryModeOnAModelWithHeights) {
   }
 }
 
+// --height auto: heights integrated from the model's own normal map, with the relief depth the
+// map implies. A normal map made here from the cobble heights at strength S describes relief
+// S·(h_max − h_min) texels deep; on a quad 2 units wide over the whole texture, a texel is
+// 2/512 units, so the depth must come out S·range·2/512.
+TEST(GltfCli, HeightAutoIntegratesTheNormalMapToItsOwnDepth) {
+  TempDir dir;
+  const std::string heights = std::string(VKDEMO_SOURCE_DIR) + "/assets/cobbles-height.png";
+  const float strength = 8.0f;
+  auto n = runVkdemo({"normals", heights, "-o", dir.path("normal.png"), "--strength", "8", "--filter", "central4"});
+  ASSERT_EQ(n.exitCode, 0) << n.err;
+  HeightField field = readHeightField(heights);
+  ASSERT_EQ(field.width, 512);
+  const auto [lo, hi] = std::minmax_element(field.h.begin(), field.h.end());
+  const double expected = strength * double(*hi - *lo) * 2.0 / 512.0;
+  QuadFile quad;
+  quad.tangents = {1, 0, 0, 1, 1, 0, 0, 1, 1, 0, 0, 1, 1, 0, 0, 1}; // B = +Y: up the image
+  writeText(dir.path("quad.gltf"), quad.json());
+  auto r = runVkdemo({"--model", dir.path("quad.gltf"), "--height", "auto", "--mode", "pom", "--size", "48x48", "-o",
+                      dir.path("pom.png"), "--validate"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const size_t at = r.out.find("relief depth ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  const double depth = std::stod(r.out.substr(at + 13));
+  std::printf("relief depth from the normal map: %.5f, from the heights it was made of: %.5f\n", depth, expected);
+  EXPECT_NEAR(depth, expected, 0.03 * expected);
+  EXPECT_NE(r.out.find("heights from the normal map"), std::string::npos) << r.out;
+}
+
 } // namespace vkdemo::test

@@ -5,6 +5,7 @@
 #include "core/gltf_loader.h"
 #include "core/image_io.h"
 #include "gpu/frame.h"
+#include "gpu/heights_pass.h"
 
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
@@ -12,7 +13,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <filesystem>
+#include <map>
 #include <regex>
 
 namespace vkdemo {
@@ -38,7 +41,9 @@ void addRenderOptions(CLI::App& app, RenderOptions& o) {
   app.add_option("--model", o.model, "glTF 2.0 model (.gltf or .glb) to render instead of the built-in scene");
   app.add_option("--height", o.heightFile,
                  "With --model: height image (SPEC.md heights, 1 = highest) in the uv space of the model's normal "
-                 "texture, for bump, parallax, steep, pom and displacement");
+                 "texture, for bump, parallax, steep, pom and displacement; or 'auto': heights integrated from the "
+                 "model's own normal map at start-up (the compute pass of `vkdemo heights`), with the relief depth "
+                 "the map implies unless --height-scale is given");
   app.add_option("--environment", o.environment,
                  "Equirectangular (2:1) EXR or HDR image lighting the scene (default: a built-in sky with a sharp horizon)");
   app.add_option("--debug", o.debug,
@@ -145,7 +150,7 @@ PreparedScene prepareScene(RenderOptions& o) {
   });
   for (const std::string& w : report.warnings) std::fprintf(stderr, "vkdemo: warning: %s\n", w.c_str());
   const Bounds bounds = sceneBounds(p.scene);
-  if (!o.heightFile.empty()) {
+  if (!o.heightFile.empty() && o.heightFile != "auto") {
     HeightField field = readHeightFieldOneLine(o.heightFile);
     SceneImage heights;
     heights.name = o.heightFile;
@@ -162,7 +167,7 @@ PreparedScene prepareScene(RenderOptions& o) {
       if (!m.normal.present()) m.normalFromHeight = true;
     }
   }
-  if (!o.heightScaleGiven) o.settings.heightScale = 0.02f * bounds.radius();
+  if (!o.heightScaleGiven && o.heightFile != "auto") o.settings.heightScale = 0.02f * bounds.radius();
   // Models: front view (glTF's +Z) unless asked otherwise, framed to their bounds.
   if (o.camera.empty()) o.settings.view.camera = {0.0f, 0.0f, 0.0f};
   frameBounds(o.settings.view, bounds.center(), bounds.radius(), o.camera.size() == 3 ? o.camera[2] : 0.0f);
@@ -176,6 +181,61 @@ PreparedScene prepareScene(RenderOptions& o) {
 }
 
 namespace {
+
+// --height auto: every normal texture's heights by least-squares integration on the GPU (the
+// pass of `vkdemo heights`), at strength 1, so they come out in texels; the relief depth they
+// imply is their range × the world size of a texel. Returns the GPU time of the solves.
+double heightsFromNormalMaps(const Context& ctx, Scene& scene, RenderOptions& o) {
+  HeightsPass pass;
+  createHeightsPass(ctx, pass);
+  double ms = 0.0, depth = 0.0;
+  std::map<int, int> made; // normal image → height image
+  try {
+    for (size_t mi = 0; mi < scene.materials.size(); ++mi) {
+      SceneMaterial& m = scene.materials[mi];
+      if (!m.normal.present()) continue;
+      auto it = made.find(m.normal.image);
+      if (it == made.end()) {
+        const SceneImage& normal = scene.images[size_t(m.normal.image)];
+        GradientField g{normal.width, normal.height, {}, {}};
+        const size_t texels = size_t(normal.width) * size_t(normal.height);
+        g.gx.resize(texels);
+        g.gy.resize(texels);
+        const float scale = normal.bits == 16 ? 65535.0f : 255.0f;
+        for (size_t i = 0; i < texels; ++i) {
+          glm::vec3 n = glm::vec3(normal.rgba[4 * i], normal.rgba[4 * i + 1], normal.rgba[4 * i + 2]) / scale * 2.0f - 1.0f;
+          const float len = glm::length(n);
+          n = len > 0.0f ? n / len : glm::vec3(0, 0, 1);
+          normalToGradient(n.x, n.y, n.z, 1.0f, g.gx[i], g.gy[i]);
+        }
+        HeightsStats stats;
+        std::vector<float> u = integrateHeightsGpu(ctx, pass, g, Wrap::Repeat, &stats);
+        ms += stats.solveMs;
+        const auto [lo, hi] = std::minmax_element(u.begin(), u.end());
+        const float range = *hi - *lo;
+        SceneImage heights;
+        heights.name = normal.name + " (heights integrated)";
+        heights.width = normal.width;
+        heights.height = normal.height;
+        heights.grey.resize(texels);
+        for (size_t i = 0; i < texels; ++i) heights.grey[i] = range > 0.0f ? (u[i] - *lo) / range : 1.0f;
+        scene.images.push_back(std::move(heights));
+        it = made.emplace(m.normal.image, int(scene.images.size() - 1)).first;
+        // Depth in world units: `range` texels of height, a texel being worldPerUv / width wide.
+        for (const SceneObject& obj : scene.objects)
+          if (obj.material == int(mi)) depth = std::max(depth, double(range) * worldPerUv(obj, m.normal.texCoord) / normal.width);
+      }
+      m.height = m.normal;
+      m.height.image = it->second;
+    }
+  } catch (...) {
+    destroyHeightsPass(ctx, pass);
+    throw;
+  }
+  destroyHeightsPass(ctx, pass);
+  if (!o.heightScaleGiven && depth > 0.0) o.settings.heightScale = float(depth);
+  return ms;
+}
 
 // Labels each view of `compare` in its top-left corner, in white on a dark band.
 void drawLabels(std::vector<uint8_t>& rgba, int width, int height, const std::vector<View>& views) {
@@ -240,8 +300,10 @@ void runRender(RenderOptions o) {
   auto start = std::chrono::steady_clock::now();
   PreparedScene prepared = prepareScene(o);
   bool relief = true;
-  for (const SceneObject& obj : prepared.scene.objects)
-    relief = relief && prepared.scene.materials[size_t(obj.material)].height.present();
+  for (const SceneObject& obj : prepared.scene.objects) {
+    const SceneMaterial& m = prepared.scene.materials[size_t(obj.material)];
+    relief = relief && (m.height.present() || (o.heightFile == "auto" && m.normal.present()));
+  }
   auto views = viewsForMode(o.mode, {width, height}, relief);
   for (const View& v : views)
     if (needsHeights(v.mode) && !relief)
@@ -250,6 +312,8 @@ void runRender(RenderOptions o) {
                                "or use --mode normal or diffuse");
   GpuSession session(o.device, !o.noTessellation);
   Context& ctx = session.ctx();
+  double heightsMs = 0.0;
+  if (o.heightFile == "auto") heightsMs = heightsFromNormalMaps(ctx, prepared.scene, o);
 
   const bool debug = o.settings.debug != DebugChannel::None;
   FrameSetup setup;
@@ -280,6 +344,7 @@ void runRender(RenderOptions o) {
   if (strength > 0.0f) std::printf(", normal map strength %.1f texels/unit", strength);
   std::printf(", on %s)\n", ctx.deviceName.c_str());
   std::printf("GPU time per pass: environment (upload + prefilter) %.2f ms", envMs);
+  if (heightsMs > 0.0) std::printf(", heights from the normal map (compute) %.2f ms", heightsMs);
   if (normalMs > 0.0) std::printf(", normal map (compute) %.2f ms", normalMs);
   std::printf(", texture upload + mips %.2f ms", uploadMs);
   for (auto& [name, ms] : frame.passMs) std::printf(", %s %.2f ms", name.c_str(), ms);
