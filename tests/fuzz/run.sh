@@ -22,7 +22,10 @@ crashes="$build/fuzz-$target-crashes"
 mkdir -p "$crashes"
 log="$build/fuzz-$target.log"
 # The decoders print their own complaints about broken files: kept in the log, not on screen.
-if "$fuzzer" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+# One allocation over 2 GiB is a finding (-malloc_limit_mb). The process's RSS only grows
+# (ASan's quarantine, the libraries' caches: 2 GiB after 300 inputs whose live heap was 55 MB),
+# so its limit is the machine's, not one input's.
+if "$fuzzer" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=6144 -malloc_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$crashes/" "$scratch" "$corpus" >"$log" 2>&1; then
   echo "fuzz $target: $(grep -E '^stat::number_of_executed_units' "$log" | awk '{print $2}') inputs in ${seconds} s, no finding (log: $log)"
 else
