@@ -196,7 +196,9 @@ double heightsFromNormalMaps(const Context& ctx, Scene& scene, RenderOptions& o)
       if (!m.normal.present()) continue;
       auto it = made.find(m.normal.image);
       if (it == made.end()) {
+        // A copy of what is needed: pushing the heights below may move scene.images.
         const SceneImage& normal = scene.images[size_t(m.normal.image)];
+        const int width = normal.width;
         GradientField g{normal.width, normal.height, {}, {}};
         const size_t texels = size_t(normal.width) * size_t(normal.height);
         g.gx.resize(texels);
@@ -223,7 +225,7 @@ double heightsFromNormalMaps(const Context& ctx, Scene& scene, RenderOptions& o)
         it = made.emplace(m.normal.image, int(scene.images.size() - 1)).first;
         // Depth in world units: `range` texels of height, a texel being worldPerUv / width wide.
         for (const SceneObject& obj : scene.objects)
-          if (obj.material == int(mi)) depth = std::max(depth, double(range) * worldPerUv(obj, m.normal.texCoord) / normal.width);
+          if (obj.material == int(mi)) depth = std::max(depth, double(range) * worldPerUv(obj, m.normal.texCoord) / width);
       }
       m.height = m.normal;
       m.height.image = it->second;
