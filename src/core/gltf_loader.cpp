@@ -134,7 +134,7 @@ struct Loader {
       size_t stride = 0;
       const uint8_t* base = viewData(a.bufferView, a.byteOffset, count, elemSize, stride, name);
       constexpr int native = std::is_same_v<T, float> ? TINYGLTF_COMPONENT_TYPE_FLOAT : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-      if (a.componentType == native && stride == elemSize) {
+      if (count > 0 && a.componentType == native && stride == elemSize) {
         std::memcpy(out.data(), base, count * elemSize); // the common case: tightly packed, no conversion
       } else {
         for (size_t i = 0; i < count; ++i)
@@ -455,6 +455,16 @@ Scene build(const std::string& file, const tinygltf::Model& model, ImageSink& si
       if (t->present()) used[size_t(t->image)] = true;
   std::vector<std::string> errors(model.images.size());
   sink.encoded.resize(model.images.size());
+  for (size_t i = 0; i < model.images.size(); ++i) {
+    const tinygltf::Image& image = model.images[i];
+    if (!used[i] || image.bufferView < 0) continue;
+    if (size_t(image.bufferView) >= model.bufferViews.size())
+      L.fail("image " + std::to_string(i) + ": buffer view " + std::to_string(image.bufferView) + " does not exist");
+    const size_t length = model.bufferViews[size_t(image.bufferView)].byteLength;
+    size_t stride = 0;
+    const uint8_t* bytes = L.viewData(image.bufferView, 0, length, 1, stride, "image " + std::to_string(i));
+    sink.encoded[i].assign(bytes, bytes + length);
+  }
   tbb::parallel_for(size_t(0), model.images.size(), [&](size_t i) {
     const tinygltf::Image& image = model.images[i];
     scene.images[i].name = "image " + std::to_string(i) +
@@ -539,12 +549,14 @@ Scene loadWith(const std::string& name, GltfLoadReport* reportOut, bool allowExt
   ImageSink sink;
   // Images are kept encoded, by index, and decoded once the materials say which are used.
   gltf.SetImageLoader(
-      [](tinygltf::Image*, const int index, std::string*, std::string*, int, int, const unsigned char* bytes, int size,
-         void* user) {
+      [](tinygltf::Image* image, const int index, std::string*, std::string*, int, int, const unsigned char* bytes,
+         int size, void* user) {
         auto* s = static_cast<ImageSink*>(user);
         if (index < 0 || size < 0) return false;
         if (s->encoded.size() <= size_t(index)) s->encoded.resize(size_t(index) + 1);
-        s->encoded[size_t(index)].assign(bytes, bytes + size);
+        // An image in a buffer view: tinygltf 2.7 hands over the view's range unchecked against
+        // its buffer, so its bytes are taken later, through the loader's checked view access.
+        if (image->bufferView < 0) s->encoded[size_t(index)].assign(bytes, bytes + size);
         return true;
       },
       &sink);
@@ -604,6 +616,31 @@ Scene loadWith(const std::string& name, GltfLoadReport* reportOut, bool allowExt
 
 bool isGlb(const std::vector<uint8_t>& bytes) { return bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0; }
 
+// The .glb container's header and chunk lengths against the bytes there really are: tinygltf
+// 2.7 trusts the chunk lengths and reads past the end of a file that claims more than it has.
+void checkGlbContainer(const std::vector<uint8_t>& bytes, const std::string& name) {
+  auto word = [&](size_t at) {
+    uint32_t v;
+    std::memcpy(&v, bytes.data() + at, 4);
+    return v;
+  };
+  auto fail = [&](const std::string& what) { throw InputError(name + ": " + what); };
+  if (bytes.size() < 20) fail("truncated .glb (no room for its header)");
+  if (word(4) != 2) fail(".glb version " + std::to_string(word(4)) + " (vkdemo reads glTF 2.0)");
+  const uint64_t length = word(8);
+  if (length != bytes.size())
+    fail(".glb header says " + std::to_string(length) + " bytes, the file has " + std::to_string(bytes.size()));
+  const uint64_t jsonLength = word(12);
+  if (std::memcmp(bytes.data() + 16, "JSON", 4) != 0) fail(".glb's first chunk is not JSON");
+  if (20 + jsonLength > length) fail(".glb's JSON chunk runs past the end of the file");
+  const uint64_t bin = 20 + jsonLength;
+  if (bin == length) return;
+  if (bin + 8 > length) fail(".glb has a cut chunk header after its JSON");
+  const uint64_t binLength = word(size_t(bin));
+  if (std::memcmp(bytes.data() + bin + 4, "BIN\0", 4) != 0) fail(".glb's second chunk is not BIN");
+  if (bin + 8 + binLength > length) fail(".glb's BIN chunk runs past the end of the file");
+}
+
 } // namespace
 
 Scene loadGltf(const std::string& path, GltfLoadReport* report, TangentMethod tangents) {
@@ -621,6 +658,7 @@ Scene loadGltfFromMemory(const std::vector<uint8_t>& bytes, const std::string& n
                          GltfLoadReport* report, TangentMethod tangents) {
   if (bytes.empty()) throw InputError(name + ": is empty");
   const bool glb = isGlb(bytes);
+  if (glb) checkGlbContainer(bytes, name);
   if (!glb && bytes[0] != '{' && bytes[0] != ' ' && bytes[0] != '\n' && bytes[0] != '\r' && bytes[0] != '\t' && bytes[0] != 0xEF)
     throw InputError(name + ": not a glTF file (neither JSON nor the binary .glb format)");
   return loadWith(name, report, !baseDir.empty(), tangents, [&](tinygltf::TinyGLTF& g, tinygltf::Model& m, std::string& err, std::string& warn) {
