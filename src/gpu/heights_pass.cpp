@@ -21,15 +21,7 @@ VkPipeline pipelineFor(const Context& ctx, HeightsPass& pass, int kernel, Wrap w
   int32_t constants[3] = {kernel, wrap == Wrap::Repeat ? WRAP_REPEAT : WRAP_CLAMP, fromScratch};
   VkSpecializationMapEntry entries[3] = {{0, 0, 4}, {1, 4, 4}, {2, 8, 4}};
   VkSpecializationInfo spec{3, entries, sizeof(constants), constants};
-  VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
-  info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-  info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-  info.stage.module = pass.module;
-  info.stage.pName = "main";
-  info.stage.pSpecializationInfo = &spec;
-  info.layout = pass.layout;
-  VkPipeline pipeline;
-  VK_CHECK(vkCreateComputePipelines(ctx.device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline));
+  VkPipeline pipeline = createComputePipeline(ctx, pass.module, pass.layout, &spec);
   pass.pipelines[key] = pipeline;
   return pipeline;
 }

@@ -96,15 +96,7 @@ VkPipeline normalMapPipeline(const Context& ctx, NormalMapPass& pass, GradientFi
   int32_t constants[4] = {filterId(filter), wrapId(wrap), outputId(encoding), aligned ? 1 : 0};
   VkSpecializationMapEntry entries[4] = {{0, 0, 4}, {1, 4, 4}, {2, 8, 4}, {3, 12, 4}};
   VkSpecializationInfo spec{4, entries, sizeof(constants), constants};
-  VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
-  info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-  info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-  info.stage.module = pass.module;
-  info.stage.pName = "main";
-  info.stage.pSpecializationInfo = &spec;
-  info.layout = pass.layout;
-  VkPipeline pipeline;
-  VK_CHECK(vkCreateComputePipelines(ctx.device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline));
+  VkPipeline pipeline = createComputePipeline(ctx, pass.module, pass.layout, &spec);
   pass.pipelines[key] = pipeline;
   return pipeline;
 }
