@@ -111,6 +111,7 @@ void writeSphere(const std::string& path, int segments, int rings) {
 
 // Runs this binary as a user would, returning the wall time from fork to exit.
 double timeCommand(const std::vector<std::string>& args) {
+  std::fflush(stdout);  // the child would otherwise print this process's buffered lines again
   auto t0 = Clock::now();
   pid_t pid = fork();
   if (pid == 0) {
