@@ -27,6 +27,9 @@ find_package(glm REQUIRED)
 # which exists only when libopencv-dev happens to be installed.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+# Intel ISA-L's deflate and zlib's checksums for the PNG encoder (src/core/png_encoder.cpp).
+pkg_check_modules(ISAL REQUIRED IMPORTED_TARGET libisal)
+find_package(ZLIB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(TinyGLTF REQUIRED)
@@ -40,7 +43,8 @@ include(cmake/Shaders.cmake)
 file(GLOB CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
 add_library(vkdemo_core STATIC ${CORE_SOURCES})
 target_include_directories(vkdemo_core PUBLIC src shaders)
-target_link_libraries(vkdemo_core PUBLIC glm::glm PkgConfig::OIIO TBB::tbb Threads::Threads TinyGLTF::TinyGLTF)
+target_link_libraries(vkdemo_core PUBLIC glm::glm PkgConfig::OIIO TBB::tbb Threads::Threads TinyGLTF::TinyGLTF
+  PRIVATE PkgConfig::ISAL ZLIB::ZLIB)
 target_compile_definitions(vkdemo_core PUBLIC GLM_FORCE_RADIANS GLM_FORCE_DEPTH_ZERO_TO_ONE)
 
 # --- shaders: name.stage.glsl -> SPIR-V in the build tree, embedded in the binary

@@ -6,7 +6,7 @@ file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(vkdemo_tests ${TEST_SOURCES})
 # The one numeric-option rule is tested in process, without a command line around it.
 target_sources(vkdemo_tests PRIVATE ${CMAKE_SOURCE_DIR}/src/cli/option_checks.cpp)
-target_link_libraries(vkdemo_tests PRIVATE vkdemo_gpu CLI11::CLI11 TinyGLTF::TinyGLTF GTest::gtest GTest::gtest_main)
+target_link_libraries(vkdemo_tests PRIVATE vkdemo_gpu CLI11::CLI11 TinyGLTF::TinyGLTF ZLIB::ZLIB GTest::gtest GTest::gtest_main)
 # Preloaded into vkdemo by the fault tests: failures no file system gives on demand.
 add_library(vkdemo_fault_shim SHARED shim/fault_shim.cpp)
 target_link_libraries(vkdemo_fault_shim PRIVATE ${CMAKE_DL_LIBS})

@@ -647,9 +647,12 @@ Scene loadGltf(const std::string& path, GltfLoadReport* report, TangentMethod ta
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(path + ": no such file");
   if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": not a regular file");
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec || size > (uintmax_t(1) << 31)) throw InputError(path + ": cannot be read (or larger than 2 GiB)");
+  // One read of the whole file: an istreambuf_iterator copy costs ~0.1 s per 28 MB.
+  std::vector<uint8_t> bytes(static_cast<size_t>(size));
   std::ifstream f(path, std::ios::binary);
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  if (!f.good() && !f.eof()) throw InputError(path + ": cannot be read");
+  if (!f.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(size))) throw InputError(path + ": cannot be read");
   std::string base = std::filesystem::path(path).parent_path().string();
   return loadGltfFromMemory(bytes, path, base.empty() ? "." : base, report, tangents);
 }

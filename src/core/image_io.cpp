@@ -1,6 +1,7 @@
 #include "core/image_io.h"
 
 #include "core/output_file.h"
+#include "core/png_encoder.h"
 
 #include <OpenImageIO/filesystem.h>
 
@@ -282,6 +283,13 @@ void checkOutputPath(const std::string& path) {
 ImageFileWriter::ImageFileWriter(const std::string& path, int width, int height, int channels, OIIO::TypeDesc format)
     : path_(path), format_(format) {
   checkOutputPath(path);
+  std::string ext = fs::path(path).extension().string();
+  for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".png" && (format == OIIO::TypeDesc::UINT8 || format == OIIO::TypeDesc::UINT16)) {
+    png_ = std::make_unique<PngEncoder>(width, height, channels, format == OIIO::TypeDesc::UINT8 ? 8 : 16);
+    file_ = std::make_unique<OutputFile>(path);
+    return;
+  }
   out_ = OIIO::ImageOutput::create(path);
   if (!out_) throw InputError(path + ": " + oiioError("no writer for this extension"));
   // Members built so far are destroyed if anything below throws: no temporary file outlives it.
@@ -297,6 +305,7 @@ ImageFileWriter::ImageFileWriter(const std::string& path, int width, int height,
 
 ImageFileWriter::~ImageFileWriter() {
   // Uncommitted: the writer finishes into the proxy, then the OutputFile removes the file.
+  png_.reset();
   if (out_) out_->close();
   out_.reset();
 }
@@ -308,10 +317,18 @@ void ImageFileWriter::fail(const std::string& oiioMessage) {
 }
 
 void ImageFileWriter::writeRows(int y0, int y1, const void* data, size_t pixelStride) {
+  if (png_) return png_->addRows(y0, y1, data, pixelStride);
   if (!out_->write_scanlines(y0, y1, 0, format_, data, pixelStride) || file_->failed()) fail(out_->geterror());
 }
 
 void ImageFileWriter::commit() {
+  if (png_) {
+    png_->finish(*file_);
+    png_.reset();
+    if (file_->failed()) throw InputError(file_->errorMessage());
+    file_->commit();
+    return;
+  }
   bool closed = out_->close();
   std::string message = out_->geterror();
   out_.reset();

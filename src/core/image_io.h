@@ -58,9 +58,12 @@ void checkOutputPath(const std::string& path);
 
 class OutputFile;
 class CheckedProxy;
+class PngEncoder;
 
 // Streams rows into a temporary file (OutputFile), renamed into place by commit(); a failure
 // at any step, or destruction before commit(), leaves no file and the target untouched.
+// PNG goes through PngEncoder (several times faster than libpng at zlib level 1); every other
+// format through OpenImageIO.
 class ImageFileWriter {
 public:
   ImageFileWriter(const std::string& path, int width, int height, int channels, OIIO::TypeDesc format);
@@ -79,6 +82,7 @@ private:
   std::unique_ptr<OutputFile> file_;
   std::unique_ptr<CheckedProxy> proxy_;
   std::unique_ptr<OIIO::ImageOutput> out_;
+  std::unique_ptr<PngEncoder> png_; // 8- and 16-bit PNG: vkdemo's own parallel encoder, not out_
 };
 
 // .exr, .hdr, .pfm: formats that store linear floating-point values.
