@@ -157,6 +157,27 @@ TEST(HostileImages, DeclaredSizesAreCheckedBeforeDecoding) {
   EXPECT_EQ(runVkdemoWith({"normals", dir.path("small.png"), "-o", dir.path("o.png"), "--cpu", "--max-texels", "4096"}).exitCode, 0);
 }
 
+// `vkdemo heights` reads normal maps through the same checks and limits as `normals` reads heights.
+TEST(HostileImages, NormalMapsForHeightsAreCheckedBeforeDecoding) {
+  TempDir dir;
+  // (The texel count is checked first, before the channel count says it is no normal map.)
+  writeBytes(dir.path("tall.tif"), craftTiff(1073741824, 4, 1, 32, true, std::string(16, '\0')));
+  writeBytes(dir.path("huge.png"), craftPngHeader(100000, 100000));
+  for (const std::string file : {"tall.tif", "huge.png"}) {
+    FaultRun r = runVkdemoWith({"heights", dir.path(file), "-o", dir.path("out.png"), "--cpu"}, {.timeoutSeconds = 30});
+    expectOneLineFailure(r, file + ": declares ", file);
+    EXPECT_NE(r.err.find("texels, more than the limit of 1073741824"), std::string::npos) << r.err;
+  }
+  writeNoiseHeights(dir.path("h.png"), 64);
+  ASSERT_EQ(runVkdemoWith({"normals", dir.path("h.png"), "-o", dir.path("n.png"), "--cpu", "--strength", "4"}).exitCode, 0);
+  FaultRun texels = runVkdemoWith({"heights", dir.path("n.png"), "-o", dir.path("o.png"), "--cpu", "--max-texels", "4000"});
+  expectOneLineFailure(texels, "n.png: declares 64x64 = 4096 texels, more than the limit of 4000 (raise it with --max-texels)",
+                       "--max-texels");
+  FaultRun memory = runVkdemoWith({"heights", dir.path("n.png"), "-o", dir.path("o.png"), "--cpu", "--max-memory", "0.00001"});
+  expectOneLineFailure(memory, "(raise it with --max-memory)", "--max-memory");
+  EXPECT_EQ(runVkdemoWith({"heights", dir.path("n.png"), "-o", dir.path("o.png"), "--cpu", "--max-texels", "4096"}).exitCode, 0);
+}
+
 // Why 5: devices and pipes have no end; the input must be a regular file.
 TEST(HostileImages, OnlyRegularFilesAreRead) {
   TempDir dir;

@@ -75,7 +75,7 @@ HeightsTimes runHeights(const HeightsOptions& o, bool quiet) {
   std::future<std::unique_ptr<GpuReady>> gpu;
   if (!o.cpu) gpu = std::async(std::launch::async, [&] { return std::make_unique<GpuReady>(o.device, o.wrap); });
   GradientField g =
-      foldingLibraryStderr([&] { return readNormalMapGradients(o.input, o.strength, o.convention); });
+      foldingLibraryStderr([&] { return readNormalMapGradients(o.input, o.strength, o.convention, o.limits); });
   auto decoded = Clock::now();
   times.decodeMs = msBetween(start, decoded);
 
@@ -148,6 +148,7 @@ Runner addHeightsCommand(CLI::App& app) {
   cmd->add_option("--bits", o->bits, "8 or 16 bits for PNG/TIFF output (default 16); .exr is 32-bit float")
       ->check(CLI::IsMember({8, 16}));
   cmd->add_flag("--cpu", o->cpu, "Run the C++ reference of the same multigrid solver instead of the GPU");
+  addDecodeLimitOptions(*cmd, o->limits);
   addDeviceOptions(*cmd, o->device);
   return [o, cmd] {
     if (cmd->parsed()) runHeights(*o);

@@ -1,6 +1,7 @@
 // `vkdemo heights`: a normal map back to the height field it implies (least squares).
 #pragma once
 #include "core/heightfield.h"
+#include "core/image_io.h"
 #include "cli/session.h"
 
 #include <optional>
@@ -15,6 +16,7 @@ struct HeightsOptions {
   Convention convention = Convention::OpenGL;
   int bits = 16;
   bool cpu = false;
+  DecodeLimits limits;
   DeviceOptions device;
 };
 

@@ -157,7 +157,9 @@ uint64_t decodeByteLimit(const DecodeLimits& limits) {
   return uint64_t(pages) * uint64_t(pageSize) / 2;
 }
 
-HeightField readHeightField(const std::string& path, Channel channel, const DecodeLimits& limits) {
+void readImageInBands(const std::string& path, const DecodeLimits& limits, uint64_t keptBytesPerTexel,
+                      const std::string& kind, const std::function<int(const OIIO::ImageSpec&)>& start,
+                      const std::function<void(int, int, const float*)>& band) {
   // Only a regular file has an end: /dev/zero or a pipe would keep a format probe reading forever.
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0)
@@ -169,84 +171,96 @@ HeightField readHeightField(const std::string& path, Channel channel, const Deco
   const OIIO::ImageSpec& spec = in->spec();
   if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
     throw InputError(path + ": image has zero size");
-  if (spec.depth > 1) throw InputError(path + ": volume images are not height fields");
+  if (spec.depth > 1) throw InputError(path + ": volume images are not " + kind);
 
   // What the header declares, checked in 64 bits before anything is allocated for it.
-  const uint64_t width = uint64_t(spec.width), height = uint64_t(spec.height), nc = uint64_t(spec.nchannels);
+  const uint64_t width = uint64_t(spec.width), height = uint64_t(spec.height);
   const uint64_t texels = width * height; // both below 2^31
   const std::string declared = std::to_string(spec.width) + "x" + std::to_string(spec.height);
   if (texels > limits.maxTexels)
     throw InputError(path + ": declares " + declared + " = " + std::to_string(texels) + " texels, more than the limit of " +
                      std::to_string(limits.maxTexels) + " (raise it with --max-texels)");
-  // Read in bands of rows so a large image needs only its height field plus a small buffer.
+  const int channels = start(spec);
+  const uint64_t nc = uint64_t(channels);
+  // Read in bands of rows so a large image needs only what the caller keeps plus a small buffer.
   // Tiled files (every mip-mapped EXR, many TIFFs) must be read by tiles: OpenImageIO 2.4 dies
   // with SIGFPE in read_scanlines on them. A tiled band is whole tile rows over the full width;
   // only the last one may end inside a tile row.
   const bool tiled = spec.tile_width > 0 && spec.tile_height > 0;
   const uint64_t rowFloats = width * nc; // below 2^62
-  uint64_t band = std::max<uint64_t>(1, (uint64_t(1) << 22) / rowFloats);
-  if (tiled) band = std::max<uint64_t>(1, band / uint64_t(spec.tile_height)) * uint64_t(spec.tile_height);
-  band = std::min(band, height);
+  uint64_t rows = std::max<uint64_t>(1, (uint64_t(1) << 22) / rowFloats);
+  if (tiled) rows = std::max<uint64_t>(1, rows / uint64_t(spec.tile_height)) * uint64_t(spec.tile_height);
+  rows = std::min(rows, height);
   uint64_t bandBytes = 0, tileBytes = 0, bytes = 0;
-  bool fits = multiply(band * 4, rowFloats, bandBytes) && multiply(texels, 4, bytes) &&
+  bool fits = multiply(rows * 4, rowFloats, bandBytes) && multiply(texels, keptBytesPerTexel, bytes) &&
               !__builtin_add_overflow(bytes, bandBytes, &bytes);
   if (fits && tiled) // the reader holds at least a tile of every channel
-    fits = multiply(uint64_t(spec.tile_width) * uint64_t(spec.tile_height), nc * 4, tileBytes) &&
+    fits = multiply(uint64_t(spec.tile_width) * uint64_t(spec.tile_height), uint64_t(spec.nchannels) * 4, tileBytes) &&
            !__builtin_add_overflow(bytes, tileBytes, &bytes);
   const uint64_t byteLimit = decodeByteLimit(limits);
   if (!fits || bytes > byteLimit)
-    throw InputError(path + ": declares " + declared + " texels of " + std::to_string(nc) + " channel(s): decoding needs " +
-                     (fits ? bytesText(bytes) : std::string("more than 2^64 bytes")) + ", more than the limit of " +
-                     bytesText(byteLimit) + (limits.maxBytes ? "" : ", half of this machine's memory") +
-                     " (raise it with --max-memory)");
+    throw InputError(path + ": declares " + declared + " texels of " + std::to_string(spec.nchannels) +
+                     " channel(s): decoding needs " + (fits ? bytesText(bytes) : std::string("more than 2^64 bytes")) +
+                     ", more than the limit of " + bytesText(byteLimit) +
+                     (limits.maxBytes ? "" : ", half of this machine's memory") + " (raise it with --max-memory)");
 
-  HeightField field;
-  field.width = spec.width;
-  field.height = spec.height;
-  field.sourceBits = spec.format.basetype == OIIO::TypeDesc::FLOAT || spec.format.basetype == OIIO::TypeDesc::HALF ||
-                             spec.format.basetype == OIIO::TypeDesc::DOUBLE
-                         ? 32
-                         : static_cast<int>(spec.format.size() * 8);
-  field.h.resize(texels);
-
-  const int channels = spec.nchannels;
-  int alpha = spec.alpha_channel >= 0 ? spec.alpha_channel : (channels == 2 || channels == 4 ? channels - 1 : -1);
-  int colour = (alpha >= 0 ? channels - 1 : channels); // channels that carry colour or grey
-  int pick = -1;                                        // a single channel, or -1 for luminance
-  switch (channel) {
-  case Channel::Luma: pick = colour >= 3 ? -1 : 0; break;
-  case Channel::R: pick = 0; break;
-  case Channel::G:
-  case Channel::B:
-    if (colour < 3) pick = 0; // a grey image's one channel is every colour channel
-    else pick = channel == Channel::G ? 1 : 2;
-    break;
-  case Channel::A:
-    if (alpha < 0) throw InputError(path + ": --channel a, but the image has no alpha channel");
-    pick = alpha;
-    break;
-  }
-
-  std::vector<float> rows(band * rowFloats);
-  for (int y0 = 0; y0 < spec.height; y0 += int(band)) {
-    int y1 = int(std::min<uint64_t>(height, uint64_t(y0) + band));
+  std::vector<float> buffer(rows * rowFloats);
+  for (int y0 = 0; y0 < spec.height; y0 += int(rows)) {
+    int y1 = int(std::min<uint64_t>(height, uint64_t(y0) + rows));
     bool ok = tiled ? in->read_tiles(0, 0, spec.x, spec.x + spec.width, spec.y + y0, spec.y + y1, spec.z,
-                                     spec.z + std::max(1, spec.depth), 0, channels, OIIO::TypeDesc::FLOAT, rows.data())
-                    : in->read_scanlines(0, 0, y0 + spec.y, y1 + spec.y, 0, 0, channels, OIIO::TypeDesc::FLOAT, rows.data());
+                                     spec.z + std::max(1, spec.depth), 0, channels, OIIO::TypeDesc::FLOAT, buffer.data())
+                    : in->read_scanlines(0, 0, y0 + spec.y, y1 + spec.y, 0, 0, channels, OIIO::TypeDesc::FLOAT, buffer.data());
     if (!ok) throw InputError(path + ": truncated or corrupt image data (" + oiioError("read failed") + ")");
-    float* dst = field.h.data() + size_t(y0) * width;
-    size_t count = size_t(y1 - y0) * width;
-    for (size_t i = 0; i < count; ++i) {
-      const float* p = &rows[i * nc];
-      dst[i] = pick >= 0 ? p[pick] : 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2];
-      // A NaN or infinite height has no gradient: it would turn its neighbours' normals into NaN,
-      // which no encoding can store (the float-to-integer conversion of NaN is undefined).
-      if (!std::isfinite(dst[i]))
-        throw InputError(path + ": height is not a finite number at (" + std::to_string(i % width) + ", " +
-                         std::to_string(y0 + i / width) + ")");
-    }
+    band(y0, y1, buffer.data());
   }
   in->close();
+}
+
+HeightField readHeightField(const std::string& path, Channel channel, const DecodeLimits& limits) {
+  HeightField field;
+  int nc = 0, pick = -1; // a single channel, or -1 for luminance
+  readImageInBands(
+      path, limits, sizeof(float), "height fields",
+      [&](const OIIO::ImageSpec& spec) {
+        field.width = spec.width;
+        field.height = spec.height;
+        field.sourceBits = spec.format.basetype == OIIO::TypeDesc::FLOAT || spec.format.basetype == OIIO::TypeDesc::HALF ||
+                                   spec.format.basetype == OIIO::TypeDesc::DOUBLE
+                               ? 32
+                               : static_cast<int>(spec.format.size() * 8);
+        nc = spec.nchannels;
+        int alpha = spec.alpha_channel >= 0 ? spec.alpha_channel : (nc == 2 || nc == 4 ? nc - 1 : -1);
+        int colour = (alpha >= 0 ? nc - 1 : nc); // channels that carry colour or grey
+        switch (channel) {
+        case Channel::Luma: pick = colour >= 3 ? -1 : 0; break;
+        case Channel::R: pick = 0; break;
+        case Channel::G:
+        case Channel::B:
+          if (colour < 3) pick = 0; // a grey image's one channel is every colour channel
+          else pick = channel == Channel::G ? 1 : 2;
+          break;
+        case Channel::A:
+          if (alpha < 0) throw InputError(path + ": --channel a, but the image has no alpha channel");
+          pick = alpha;
+          break;
+        }
+        field.h.resize(size_t(spec.width) * size_t(spec.height));
+        return nc;
+      },
+      [&](int y0, int y1, const float* rows) {
+        const size_t width = size_t(field.width);
+        float* dst = field.h.data() + size_t(y0) * width;
+        const size_t count = size_t(y1 - y0) * width;
+        for (size_t i = 0; i < count; ++i) {
+          const float* p = &rows[i * size_t(nc)];
+          dst[i] = pick >= 0 ? p[pick] : 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2];
+          // A NaN or infinite height has no gradient: it would turn its neighbours' normals into NaN,
+          // which no encoding can store (the float-to-integer conversion of NaN is undefined).
+          if (!std::isfinite(dst[i]))
+            throw InputError(path + ": height is not a finite number at (" + std::to_string(i % width) + ", " +
+                             std::to_string(size_t(y0) + i / width) + ")");
+        }
+      });
   return field;
 }
 

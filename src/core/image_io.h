@@ -31,6 +31,16 @@ struct DecodeLimits {
 // maxBytes resolved: half of the physical memory (8 GiB where it cannot be read).
 uint64_t decodeByteLimit(const DecodeLimits& limits);
 
+// The decoding every image reader shares: `path` must be a regular file holding a 2D image that
+// OpenImageIO reads; what its header declares is checked against `limits` (counting
+// `keptBytesPerTexel` bytes a texel that the caller keeps, plus the decoding buffers) before
+// anything is allocated. `start` sees the header and returns how many channels to decode (it
+// may throw); `band` then gets the rows [y0, y1) in order, that many floats a texel. `kind`
+// names what the caller reads ("height fields"), for the error on volume images.
+void readImageInBands(const std::string& path, const DecodeLimits& limits, uint64_t keptBytesPerTexel,
+                      const std::string& kind, const std::function<int(const OIIO::ImageSpec&)>& start,
+                      const std::function<void(int y0, int y1, const float* rows)>& band);
+
 // Any format OpenImageIO reads, from a regular file. Grey images are heights directly; colour
 // images by Rec. 709 luminance of the stored values, or one chosen channel. Keeps 16-bit and
 // float precision. Throws InputError naming the file and the problem.
