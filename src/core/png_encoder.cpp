@@ -29,9 +29,10 @@ void putBigEndian(uint8_t* p, uint32_t v) {
 struct PngEncoder::Band {
   int rows = 0;
   bool last = false;
-  std::vector<uint8_t> filtered;   // filter byte + row, for each row; freed once compressed
+  std::vector<uint8_t> raw;        // the band's rows as given (native byte order, no padding); freed once compressed
+  std::vector<uint8_t> above;      // the row before the band, the same way (empty for the first band: zeros)
   std::vector<uint8_t> compressed; // raw deflate blocks, byte-aligned at the end
-  uint32_t adler = 1;              // Adler-32 of `filtered`, for the zlib trailer
+  uint32_t adler = 1;              // Adler-32 of the filtered rows, for the zlib trailer
   size_t filteredSize = 0;
 };
 
@@ -46,7 +47,6 @@ PngEncoder::PngEncoder(int width, int height, int channels, int bits, int bandRo
                                 std::to_string(channels) + " channels of " + std::to_string(bits) + " bits");
   rowBytes_ = 1 + size_t(width) * size_t(channels) * size_t(bits / 8);
   bandRows_ = bandRows > 0 ? bandRows : int(std::max<size_t>(1, kBandBytes / rowBytes_));
-  previousRow_.assign(rowBytes_ - 1, 0);
   const int count = (height + bandRows_ - 1) / bandRows_;
   for (int i = 0; i < count; ++i) {
     auto band = std::make_unique<Band>();
@@ -67,42 +67,50 @@ PngEncoder::~PngEncoder() {
 void PngEncoder::addRows(int y0, int y1, const void* data, size_t pixelStride) {
   if (y0 != nextRow_ || y1 < y0 || y1 > height_)
     throw std::logic_error("PngEncoder: rows " + std::to_string(y0) + " to " + std::to_string(y1) + " out of order");
-  const size_t samples = size_t(width_) * size_t(channels_);
-  std::vector<uint8_t> row(rowBytes_ - 1);
+  // Only a copy here, on the caller's thread: filtering and compression run in the band's task.
+  const size_t pixelBytes = size_t(channels_) * size_t(bits_ / 8), packed = rowBytes_ - 1;
   for (int y = y0; y < y1; ++y) {
     const uint8_t* src = static_cast<const uint8_t*>(data) + size_t(y - y0) * size_t(width_) * pixelStride;
-    // PNG stores 16-bit samples big-endian.
-    if (bits_ == 8) {
-      for (int x = 0; x < width_; ++x)
-        std::memcpy(&row[size_t(x) * size_t(channels_)], src + size_t(x) * pixelStride, size_t(channels_));
-    } else {
-      for (int x = 0; x < width_; ++x)
-        for (int c = 0; c < channels_; ++c) {
-          uint16_t v;
-          std::memcpy(&v, src + size_t(x) * pixelStride + size_t(c) * 2, 2);
-          uint8_t* out = &row[(size_t(x) * size_t(channels_) + size_t(c)) * 2];
-          out[0] = uint8_t(v >> 8);
-          out[1] = uint8_t(v);
-        }
-    }
-    // "Up": each byte minus the one above it. On a 4096² 16-bit normal map it compresses as well
-    // as Paeth (49.5 against 49.8 MB) and better than Sub (54.7 MB), at a fraction of Paeth's cost.
     Band& band = *bands_[size_t(y / bandRows_)];
-    const size_t at = band.filtered.size();
-    if (at == 0) band.filtered.reserve(rowBytes_ * size_t(band.rows));
-    band.filtered.resize(at + rowBytes_);
-    uint8_t* out = &band.filtered[at];
-    out[0] = kFilterUp;
-    for (size_t i = 0; i < samples * size_t(bits_ / 8); ++i) out[1 + i] = uint8_t(row[i] - previousRow_[i]);
-    previousRow_.swap(row);
+    const size_t at = band.raw.size();
+    if (at == 0) band.raw.reserve(packed * size_t(band.rows));
+    band.raw.resize(at + packed);
+    uint8_t* out = &band.raw[at];
+    if (pixelStride == pixelBytes) std::memcpy(out, src, packed);
+    else
+      for (int x = 0; x < width_; ++x) std::memcpy(out + size_t(x) * pixelBytes, src + size_t(x) * pixelStride, pixelBytes);
     nextRow_ = y + 1;
-    if (band.filtered.size() == rowBytes_ * size_t(band.rows)) startBand(y / bandRows_);
+    if (band.raw.size() == packed * size_t(band.rows)) {
+      if (!band.last) bands_[size_t(y / bandRows_) + 1]->above.assign(out, out + packed);
+      startBand(y / bandRows_);
+    }
   }
 }
 
 void PngEncoder::startBand(int index) {
   Band* band = bands_[size_t(index)].get();
-  tasks_->group.run([band] {
+  const size_t packed = rowBytes_ - 1;
+  const bool wide = bits_ == 16;
+  tasks_->group.run([band, packed, wide] {
+    // PNG stores 16-bit samples big-endian; then "Up": each byte minus the one above it. On a
+    // 4096² 16-bit normal map Up compresses as well as Paeth (49.5 against 49.8 MB) and better
+    // than Sub (54.7 MB), at a fraction of Paeth's cost.
+    auto bigEndian = [&](const uint8_t* in, uint8_t* out) {
+      if (!wide) return std::memcpy(out, in, packed), void();
+      for (size_t i = 0; i < packed; i += 2) out[i] = in[i + 1], out[i + 1] = in[i];
+    };
+    std::vector<uint8_t> filtered(size_t(band->rows) * (packed + 1));
+    std::vector<uint8_t> previous(packed, 0), row(packed);
+    if (!band->above.empty()) bigEndian(band->above.data(), previous.data());
+    for (int y = 0; y < band->rows; ++y) {
+      bigEndian(&band->raw[size_t(y) * packed], row.data());
+      uint8_t* out = &filtered[size_t(y) * (packed + 1)];
+      out[0] = kFilterUp;
+      for (size_t i = 0; i < packed; ++i) out[1 + i] = uint8_t(row[i] - previous[i]);
+      previous.swap(row);
+    }
+    std::vector<uint8_t>().swap(band->raw);
+
     std::vector<uint8_t> levelBuffer(ISAL_DEF_LVL2_DEFAULT);
     isal_zstream z;
     isal_deflate_stateless_init(&z);
@@ -115,17 +123,16 @@ void PngEncoder::startBand(int index) {
     z.end_of_stream = band->last ? 1 : 0;
     z.flush = band->last ? NO_FLUSH : FULL_FLUSH;
     // Stored blocks bound the expansion: 5 bytes per 64 KiB, plus the flush marker.
-    band->compressed.resize(band->filtered.size() + band->filtered.size() / 8192 + 1024);
-    z.next_in = band->filtered.data();
-    z.avail_in = uint32_t(band->filtered.size());
+    band->compressed.resize(filtered.size() + filtered.size() / 8192 + 1024);
+    z.next_in = filtered.data();
+    z.avail_in = uint32_t(filtered.size());
     z.next_out = band->compressed.data();
     z.avail_out = uint32_t(band->compressed.size());
     if (int r = isal_deflate_stateless(&z); r != COMP_OK)
       throw std::runtime_error("PNG compression failed (ISA-L error " + std::to_string(r) + ")");
     band->compressed.resize(z.total_out);
-    band->adler = isal_adler32(1, band->filtered.data(), band->filtered.size());
-    band->filteredSize = band->filtered.size();
-    std::vector<uint8_t>().swap(band->filtered);
+    band->adler = isal_adler32(1, filtered.data(), filtered.size());
+    band->filteredSize = filtered.size();
   });
 }
 

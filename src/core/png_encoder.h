@@ -37,7 +37,6 @@ private:
   int width_, height_, channels_, bits_, bandRows_;
   size_t rowBytes_; // filtered row: filter byte + pixels
   int nextRow_ = 0;
-  std::vector<uint8_t> previousRow_; // the "Up" filter's reference, big-endian samples
   std::vector<std::unique_ptr<Band>> bands_;
   struct Tasks;
   std::unique_ptr<Tasks> tasks_;
