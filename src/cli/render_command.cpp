@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <algorithm>
 #include <filesystem>
+#include <future>
 #include <map>
 #include <regex>
 
@@ -135,10 +136,14 @@ void resolveRenderOptions(RenderOptions& o, uint32_t& width, uint32_t& height) {
   if (o.output.empty()) o.output = "vkdemo-" + o.mode + ".png";
 }
 
-PreparedScene prepareScene(RenderOptions& o) {
+static EnvironmentImage environmentImage(const std::string& file) {
+  return file.empty() ? makeSkyEnvironment() : readEnvironment(file);
+}
+
+PreparedScene prepareScene(RenderOptions& o, bool withEnvironment) {
   PreparedScene p;
   auto t0 = std::chrono::steady_clock::now();
-  p.environment = o.environment.empty() ? makeSkyEnvironment() : readEnvironment(o.environment);
+  if (withEnvironment) p.environment = environmentImage(o.environment);
   if (o.model.empty()) {
     p.scene = makeBuiltinScene(o.textureSize);
     return p;
@@ -295,12 +300,30 @@ void writeMeasurement(const std::string& path, int width, int height, const std:
 
 } // namespace
 
+// The session and, until createFrameSetup takes it over, the environment on the GPU.
+struct GpuStart {
+  GpuStart(const DeviceOptions& device, bool tessellation) : session(device, tessellation) {}
+  ~GpuStart() {
+    if (environment.source.image != VK_NULL_HANDLE) destroyEnvironmentGpu(session.ctx(), environment); // not handed over
+  }
+  GpuSession session;
+  EnvironmentGpu environment;
+};
+
 void runRender(RenderOptions o) {
   uint32_t width = 0, height = 0;
   resolveRenderOptions(o, width, height);
   checkOutputPath(o.output);
   auto start = std::chrono::steady_clock::now();
-  PreparedScene prepared = prepareScene(o);
+  // The device and the prefiltered environment do not depend on the model: they are made on a
+  // second thread while the model loads (on a 1M-triangle model, 0.3 s of the whole command).
+  std::future<std::unique_ptr<GpuStart>> gpuStart = std::async(
+      std::launch::async, [device = o.device, tessellation = !o.noTessellation, file = o.environment] {
+        auto ready = std::make_unique<GpuStart>(device, tessellation);
+        createEnvironmentGpu(ready->session.ctx(), ready->environment, environmentImage(file));
+        return ready;
+      });
+  PreparedScene prepared = prepareScene(o, false);
   bool relief = true;
   for (const SceneObject& obj : prepared.scene.objects) {
     const SceneMaterial& m = prepared.scene.materials[size_t(obj.material)];
@@ -312,7 +335,8 @@ void runRender(RenderOptions o) {
       throw std::runtime_error("--mode " + o.mode + " needs heights, and " + o.model +
                                " has none: pass --height FILE (a height image in the uv space of its normal texture), "
                                "or use --mode normal or diffuse");
-  GpuSession session(o.device, !o.noTessellation);
+  std::unique_ptr<GpuStart> gpu = gpuStart.get();
+  GpuSession& session = gpu->session;
   Context& ctx = session.ctx();
   double heightsMs = 0.0;
   if (o.heightFile == "auto") heightsMs = heightsFromNormalMaps(ctx, prepared.scene, o);
@@ -321,7 +345,7 @@ void runRender(RenderOptions o) {
   FrameSetup setup;
   Frame frame;
   try {
-    createFrameSetup(ctx, setup, prepared.scene, prepared.environment, o.settings.heightScale, width, height, debug);
+    createFrameSetup(ctx, setup, prepared.scene, std::move(gpu->environment), o.settings.heightScale, width, height, debug);
     frame = renderFrame(ctx, setup, views, o.settings);
   } catch (...) {
     destroyFrameSetup(ctx, setup);

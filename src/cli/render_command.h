@@ -35,12 +35,13 @@ void addRenderOptions(CLI::App& app, RenderOptions& options);
 // Checks and converts the textual options into settings; throws with a one-line message.
 void resolveRenderOptions(RenderOptions& options, uint32_t& width, uint32_t& height);
 
-// The scene the options ask for, with the camera aimed at it; prints what loading took.
+// The scene the options ask for, with the camera aimed at it; prints what loading took. The
+// environment image too (--environment FILE, or the built-in sky), unless `withEnvironment` is false.
 struct PreparedScene {
   Scene scene;
   EnvironmentImage environment;
 };
-PreparedScene prepareScene(RenderOptions& options);
+PreparedScene prepareScene(RenderOptions& options, bool withEnvironment = true);
 
 void runRender(RenderOptions options);
 

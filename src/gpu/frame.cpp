@@ -7,10 +7,23 @@ namespace vkdemo {
 
 void createFrameSetup(const Context& ctx, FrameSetup& s, const Scene& scene, const EnvironmentImage& environment,
                       float heightScale, uint32_t width, uint32_t height, bool debug) {
+  EnvironmentGpu env;
+  createEnvironmentGpu(ctx, env, environment);
+  createFrameSetup(ctx, s, scene, std::move(env), heightScale, width, height, debug);
+}
+
+void createFrameSetup(const Context& ctx, FrameSetup& s, const Scene& scene, EnvironmentGpu&& environment,
+                      float heightScale, uint32_t width, uint32_t height, bool debug) {
+  EnvironmentGpu env = std::exchange(environment, EnvironmentGpu{});
   const VkFormat colorFormat = debug ? kOffscreenDebugFormat : kOffscreenColorFormat;
-  createOffscreenTarget(ctx, s.target, width, height, colorFormat); // first: it validates the size
-  createNormalMapPass(ctx, s.normalPass);
-  createSceneGpu(ctx, s.scene, scene, environment, heightScale, s.normalPass);
+  try {
+    createOffscreenTarget(ctx, s.target, width, height, colorFormat); // first: it validates the size
+    createNormalMapPass(ctx, s.normalPass);
+  } catch (...) {
+    destroyEnvironmentGpu(ctx, env);
+    throw;
+  }
+  createSceneGpu(ctx, s.scene, scene, std::move(env), heightScale, s.normalPass);
   createRenderer(ctx, s.renderer, s.scene, colorFormat, s.target.depth.format);
   createGpuTimer(ctx, s.timer, 8);
 }

@@ -11,6 +11,7 @@
 #include <map>
 #include <set>
 #include <tuple>
+#include <utility>
 #include <stdexcept>
 
 namespace vkdemo {
@@ -140,11 +141,9 @@ struct TextureKey {
 // factors by 1), the flat normal (SPEC.md §1: exactly (128, 128, 255)) and h = 1 (no relief).
 enum DefaultTexture { kWhite, kFlatNormal, kFlatHeight, kDefaultCount };
 
-void fillScene(const Context& ctx, SceneGpu& gpu, const Scene& scene, const EnvironmentImage& environment,
-               float heightScale, NormalMapPass& normalPass) {
+void fillScene(const Context& ctx, SceneGpu& gpu, const Scene& scene, float heightScale, NormalMapPass& normalPass) {
   if (scene.objects.empty()) throw std::runtime_error("the scene has nothing to draw");
   gpu.bounds = sceneBounds(scene);
-  createEnvironmentGpu(ctx, gpu.environment, environment);
 
   for (const SceneObject& object : scene.objects) {
     GpuMesh m;
@@ -411,10 +410,11 @@ uint32_t patchesPerDraw(float maxLevel) {
   return std::max<uint32_t>(1, 65535u / ((level + 1) * (level + 1)));
 }
 
-void createSceneGpu(const Context& ctx, SceneGpu& gpu, const Scene& scene, const EnvironmentImage& environment,
+void createSceneGpu(const Context& ctx, SceneGpu& gpu, const Scene& scene, EnvironmentGpu&& environment,
                     float heightScale, NormalMapPass& normalPass) {
+  gpu.environment = std::exchange(environment, EnvironmentGpu{}); // owned by gpu from here, errors included
   try {
-    fillScene(ctx, gpu, scene, environment, heightScale, normalPass);
+    fillScene(ctx, gpu, scene, heightScale, normalPass);
   } catch (...) {
     destroySceneGpu(ctx, gpu); // every destroy below accepts what was never created
     throw;

@@ -74,10 +74,11 @@ struct SceneGpu {
   double uploadMs = 0.0;        // GPU time of texture uploads and mip generation
 };
 
-// Uploads meshes, textures and the environment. Normal maps of materials with
-// `normalFromHeight` are computed from their heights by the compute shader, with the strength
-// that the relief depth `heightScale` implies (S = D · texels / worldPerUv).
-void createSceneGpu(const Context& ctx, SceneGpu& gpu, const Scene& scene, const EnvironmentImage& environment,
+// Uploads meshes and textures, and takes over the environment (prefiltered on the GPU already,
+// possibly while the scene loaded): `gpu` destroys it with the rest, on failure too. Normal maps
+// of materials with `normalFromHeight` are computed from their heights by the compute shader,
+// with the strength that the relief depth `heightScale` implies (S = D · texels / worldPerUv).
+void createSceneGpu(const Context& ctx, SceneGpu& gpu, const Scene& scene, EnvironmentGpu&& environment,
                     float heightScale, NormalMapPass& normalPass);
 void destroySceneGpu(const Context& ctx, SceneGpu& gpu);
 
