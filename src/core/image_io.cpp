@@ -1,6 +1,7 @@
 #include "core/image_io.h"
 
 #include "core/output_file.h"
+#include "core/png_decoder.h"
 #include "core/png_encoder.h"
 
 #include <OpenImageIO/filesystem.h>
@@ -13,6 +14,7 @@
 #include <cstring>
 #include <fcntl.h>
 #include <filesystem>
+#include <fstream>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -166,9 +168,30 @@ void readImageInBands(const std::string& path, const DecodeLimits& limits, uint6
     throw InputError(path + (errno == ENOENT ? std::string(": no such file") : ": cannot open (" + std::string(std::strerror(errno)) + ")"));
   if (S_ISDIR(st.st_mode)) throw InputError(path + ": is a folder, not an image");
   if (!S_ISREG(st.st_mode)) throw InputError(path + ": is not a regular file (a device, pipe or socket is not an image)");
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) throw InputError(path + ": cannot read as an image (" + oiioError("unknown format") + ")");
-  const OIIO::ImageSpec& spec = in->spec();
+  // PNGs as vkdemo writes them go through its own decoder; everything else through OpenImageIO.
+  std::unique_ptr<PngDecoder> png;
+  if (st.st_size >= 8 && st.st_size < (off_t(1) << 31)) {
+    std::ifstream f(path, std::ios::binary);
+    char magic[8] = {};
+    if (f.read(magic, 8) && std::memcmp(magic, "\x89PNG\r\n\x1a\n", 8) == 0) {
+      std::vector<uint8_t> bytes(static_cast<size_t>(st.st_size));
+      std::memcpy(bytes.data(), magic, 8);
+      if (!f.read(reinterpret_cast<char*>(bytes.data()) + 8, std::streamsize(bytes.size() - 8)))
+        throw InputError(path + ": cannot read (" + std::strerror(errno) + ")");
+      png = PngDecoder::open(std::move(bytes));
+    }
+  }
+  std::unique_ptr<OIIO::ImageInput> in;
+  OIIO::ImageSpec pngSpec;
+  if (png) {
+    pngSpec = OIIO::ImageSpec(png->width(), png->height(), png->channels(),
+                              png->bits() == 8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16);
+    if (png->channels() == 2 || png->channels() == 4) pngSpec.alpha_channel = png->channels() - 1;
+  } else {
+    in = OIIO::ImageInput::open(path);
+    if (!in) throw InputError(path + ": cannot read as an image (" + oiioError("unknown format") + ")");
+  }
+  const OIIO::ImageSpec& spec = png ? pngSpec : in->spec();
   if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
     throw InputError(path + ": image has zero size");
   if (spec.depth > 1) throw InputError(path + ": volume images are not " + kind);
@@ -207,13 +230,22 @@ void readImageInBands(const std::string& path, const DecodeLimits& limits, uint6
   std::vector<float> buffer(rows * rowFloats);
   for (int y0 = 0; y0 < spec.height; y0 += int(rows)) {
     int y1 = int(std::min<uint64_t>(height, uint64_t(y0) + rows));
+    if (png) {
+      try {
+        png->read(y1 - y0, channels, buffer.data());
+      } catch (const std::runtime_error& e) {
+        throw InputError(path + ": truncated or corrupt image data (" + e.what() + ")");
+      }
+      band(y0, y1, buffer.data());
+      continue;
+    }
     bool ok = tiled ? in->read_tiles(0, 0, spec.x, spec.x + spec.width, spec.y + y0, spec.y + y1, spec.z,
                                      spec.z + std::max(1, spec.depth), 0, channels, OIIO::TypeDesc::FLOAT, buffer.data())
                     : in->read_scanlines(0, 0, y0 + spec.y, y1 + spec.y, 0, 0, channels, OIIO::TypeDesc::FLOAT, buffer.data());
     if (!ok) throw InputError(path + ": truncated or corrupt image data (" + oiioError("read failed") + ")");
     band(y0, y1, buffer.data());
   }
-  in->close();
+  if (in) in->close();
 }
 
 HeightField readHeightField(const std::string& path, Channel channel, const DecodeLimits& limits) {
