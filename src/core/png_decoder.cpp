@@ -71,8 +71,7 @@ std::unique_ptr<PngDecoder> PngDecoder::open(std::vector<uint8_t> bytes) {
   d->next_ = at; // the first IDAT, read by nextImageData()
   isal_inflate_init(&d->inflate_);
   d->inflate_.crc_flag = ISAL_ZLIB; // the zlib header is parsed and the Adler-32 checked
-  d->previous_.assign(d->rowBytes_, 0);
-  return d;
+  return d; // nothing the size of a row is allocated before the caller has checked the size
 }
 
 // Hands the next IDAT chunk's data to the inflater; false when the image data has ended.
@@ -111,6 +110,7 @@ void PngDecoder::read(int rows, int channels, float* out) {
   if (rows < 0 || row_ + rows > height_ || channels < 1 || channels > channels_)
     throw std::logic_error("PngDecoder::read: rows " + std::to_string(row_) + " + " + std::to_string(rows));
   if (rows == 0) return;
+  if (previous_.empty()) previous_.assign(rowBytes_, 0);
   // Inflating a band at a time (not a row) keeps ISA-L in its fast loop.
   inflateRows(rows);
   const size_t sampleBytes = size_t(bits_ / 8), bpp = size_t(channels_) * sampleBytes, n = rowBytes_ - 1;
