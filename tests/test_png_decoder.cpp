@@ -119,6 +119,14 @@ TEST(PngDecoder, MatchesLibpngBitForBitOnEveryColourTypeAndDepth) {
         size_t differ = 0;
         for (size_t i = 0; i < got.size(); ++i) differ += std::memcmp(&got[i], &expected[i], sizeof(float)) != 0;
         EXPECT_EQ(differ, 0u);
+        // As stored (what the glTF loader takes): the same samples as integers.
+        auto again = PngDecoder::open(bytesOf(path));
+        std::vector<uint16_t> integers(expected.size());
+        again->readIntegers(h, integers.data());
+        const float top = format == OIIO::TypeDesc::UINT8 ? 255.0f : 65535.0f;
+        differ = 0;
+        for (size_t i = 0; i < integers.size(); ++i) differ += float(integers[i]) * (1.0f / top) != expected[i];
+        EXPECT_EQ(differ, 0u);
       }
 }
 

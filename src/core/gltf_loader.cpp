@@ -1,6 +1,7 @@
 #include "core/gltf_loader.h"
 
 #include "core/image_io.h"
+#include "core/png_decoder.h"
 #include "core/tangents.h"
 
 // tinygltf (Debian's shared library) parses; images are decoded by OpenImageIO through the
@@ -393,23 +394,10 @@ std::string sniffExtension(const unsigned char* bytes, size_t size) {
 std::string decodeImage(const std::vector<unsigned char>& bytes, SceneImage& out) {
   const std::string ext = sniffExtension(bytes.data(), bytes.size());
   if (ext.empty()) return "not a PNG, JPEG or WebP image";
-  OIIO::Filesystem::IOMemReader reader(bytes.data(), bytes.size());
-  auto in = OIIO::ImageInput::open("memory." + ext, nullptr, &reader);
-  if (!in) return "cannot decode (" + OIIO::geterror() + ")";
-  const OIIO::ImageSpec& spec = in->spec();
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) return "has zero size";
-  if (spec.width > kMaxTextureSide || spec.height > kMaxTextureSide || int64_t(spec.width) * spec.height > kMaxTextureTexels)
-    return std::to_string(spec.width) + "x" + std::to_string(spec.height) + " is larger than vkdemo's texture limit (" +
-           std::to_string(kMaxTextureSide) + " a side, " + std::to_string(kMaxTextureTexels) + " texels)";
-  const int nc = spec.nchannels;
-  const bool deep = spec.format.size() > 1;
-  const size_t texels = size_t(spec.width) * size_t(spec.height);
-  out.width = spec.width;
-  out.height = spec.height;
-  out.bits = deep ? 16 : 8;
-  out.rgba.resize(texels * 4);
   // Grey, grey + alpha, RGB and RGBA all become RGBA.
-  auto expand = [&](const auto* px, uint16_t opaque) {
+  auto expand = [&](const auto* px, int nc, uint16_t opaque) {
+    const size_t texels = size_t(out.width) * size_t(out.height);
+    out.rgba.resize(texels * 4);
     for (size_t i = 0; i < texels; ++i) {
       const auto* s = px + i * size_t(nc);
       uint16_t* d = &out.rgba[4 * i];
@@ -419,14 +407,47 @@ std::string decodeImage(const std::vector<unsigned char>& bytes, SceneImage& out
       d[3] = nc == 2 ? s[1] : nc >= 4 ? s[3] : opaque;
     }
   };
+  auto tooLarge = [](int64_t w, int64_t h) {
+    return w > kMaxTextureSide || h > kMaxTextureSide || w * h > kMaxTextureTexels
+               ? std::to_string(w) + "x" + std::to_string(h) + " is larger than vkdemo's texture limit (" +
+                     std::to_string(kMaxTextureSide) + " a side, " + std::to_string(kMaxTextureTexels) + " texels)"
+               : std::string();
+  };
+  if (ext == "png")
+    if (auto png = PngDecoder::open(bytes)) { // the common PNGs, several times faster than through libpng
+      if (std::string e = tooLarge(png->width(), png->height()); !e.empty()) return e;
+      out.width = png->width();
+      out.height = png->height();
+      out.bits = png->bits();
+      std::vector<uint16_t> px(size_t(out.width) * size_t(out.height) * size_t(png->channels()));
+      try {
+        png->readIntegers(out.height, px.data());
+      } catch (const std::runtime_error& e) {
+        return std::string("cannot decode (") + e.what() + ")";
+      }
+      expand(px.data(), png->channels(), png->bits() == 8 ? 255 : 65535);
+      return "";
+    }
+  OIIO::Filesystem::IOMemReader reader(bytes.data(), bytes.size());
+  auto in = OIIO::ImageInput::open("memory." + ext, nullptr, &reader);
+  if (!in) return "cannot decode (" + OIIO::geterror() + ")";
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) return "has zero size";
+  if (std::string e = tooLarge(spec.width, spec.height); !e.empty()) return e;
+  const int nc = spec.nchannels;
+  const bool deep = spec.format.size() > 1;
+  const size_t texels = size_t(spec.width) * size_t(spec.height);
+  out.width = spec.width;
+  out.height = spec.height;
+  out.bits = deep ? 16 : 8;
   if (deep) {
     std::vector<uint16_t> px(texels * size_t(nc));
     if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::UINT16, px.data())) return "cannot decode (" + in->geterror() + ")";
-    expand(px.data(), 65535);
+    expand(px.data(), nc, 65535);
   } else {
     std::vector<uint8_t> px(texels * size_t(nc));
     if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::UINT8, px.data())) return "cannot decode (" + in->geterror() + ")";
-    expand(px.data(), 255);
+    expand(px.data(), nc, 255);
   }
   return "";
 }

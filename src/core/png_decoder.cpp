@@ -106,16 +106,13 @@ void PngDecoder::inflateRows(int rows) {
   }
 }
 
-void PngDecoder::read(int rows, int channels, float* out) {
-  if (rows < 0 || row_ + rows > height_ || channels < 1 || channels > channels_)
-    throw std::logic_error("PngDecoder::read: rows " + std::to_string(row_) + " + " + std::to_string(rows));
+void PngDecoder::unfilterRows(int rows) {
+  if (rows < 0 || row_ + rows > height_) throw std::logic_error("PngDecoder: rows " + std::to_string(row_) + " + " + std::to_string(rows));
   if (rows == 0) return;
   if (previous_.empty()) previous_.assign(rowBytes_, 0);
   // Inflating a band at a time (not a row) keeps ISA-L in its fast loop.
   inflateRows(rows);
-  const size_t sampleBytes = size_t(bits_ / 8), bpp = size_t(channels_) * sampleBytes, n = rowBytes_ - 1;
-  // OpenImageIO converts integers to float by multiplying by the reciprocal of the largest value.
-  const float scale = 1.0f / float((1u << bits_) - 1u);
+  const size_t bpp = size_t(channels_) * size_t(bits_ / 8), n = rowBytes_ - 1;
   for (int y = 0; y < rows; ++y) {
     uint8_t* row = &raw_[size_t(y) * rowBytes_];
     const uint8_t* up = y == 0 ? previous_.data() + 1 : row - rowBytes_ + 1;
@@ -142,13 +139,6 @@ void PngDecoder::read(int rows, int channels, float* out) {
       throw std::runtime_error("row " + std::to_string(row_ + y) + " has filter type " + std::to_string(row[0]) +
                                " (PNG has 0 to 4; the file is damaged)");
     }
-    float* o = out + size_t(y) * size_t(width_) * size_t(channels);
-    for (int x = 0; x < width_; ++x) {
-      const uint8_t* s = cur + size_t(x) * bpp;
-      for (int k = 0; k < channels; ++k)
-        o[size_t(x) * size_t(channels) + size_t(k)] =
-            float(sampleBytes == 2 ? (uint32_t(s[2 * k]) << 8 | s[2 * k + 1]) : s[k]) * scale;
-    }
   }
   std::memcpy(previous_.data(), &raw_[size_t(rows - 1) * rowBytes_], rowBytes_);
   row_ += rows;
@@ -164,6 +154,33 @@ void PngDecoder::read(int rows, int channels, float* out) {
       if (inflate_.avail_out == sizeof spare && inflate_.avail_in == 0 && imageDataEnded_) break;
     }
   }
+}
+
+template <typename T, typename Convert>
+void PngDecoder::samples(int rows, int channels, T* out, Convert convert) {
+  if (channels < 1 || channels > channels_) throw std::logic_error("PngDecoder: " + std::to_string(channels) + " channels");
+  unfilterRows(rows);
+  const size_t sampleBytes = size_t(bits_ / 8), bpp = size_t(channels_) * sampleBytes;
+  for (int y = 0; y < rows; ++y) {
+    const uint8_t* cur = &raw_[size_t(y) * rowBytes_ + 1];
+    T* o = out + size_t(y) * size_t(width_) * size_t(channels);
+    for (int x = 0; x < width_; ++x) {
+      const uint8_t* s = cur + size_t(x) * bpp;
+      for (int k = 0; k < channels; ++k)
+        o[size_t(x) * size_t(channels) + size_t(k)] =
+            convert(sampleBytes == 2 ? uint32_t(s[2 * k]) << 8 | s[2 * k + 1] : uint32_t(s[k]));
+    }
+  }
+}
+
+void PngDecoder::read(int rows, int channels, float* out) {
+  // OpenImageIO converts integers to float by multiplying by the reciprocal of the largest value.
+  const float scale = 1.0f / float((1u << bits_) - 1u);
+  samples(rows, channels, out, [scale](uint32_t v) { return float(v) * scale; });
+}
+
+void PngDecoder::readIntegers(int rows, uint16_t* out) {
+  samples(rows, channels_, out, [](uint32_t v) { return uint16_t(v); });
 }
 
 } // namespace vkdemo

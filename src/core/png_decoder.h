@@ -28,10 +28,14 @@ public:
   // The next `rows` rows, the first `channels` samples of each texel, as floats in [0, 1].
   // Throws std::runtime_error saying what is wrong with damaged or missing image data.
   void read(int rows, int channels, float* out);
+  // The same as stored: every channel, 8-bit samples as 0..255, 16-bit ones as 0..65535.
+  void readIntegers(int rows, uint16_t* out);
 
 private:
   PngDecoder() = default;
   void inflateRows(int rows);
+  void unfilterRows(int rows);
+  template <typename T, typename Convert> void samples(int rows, int channels, T* out, Convert convert);
   bool nextImageData();
   std::vector<uint8_t> bytes_;
   size_t next_ = 0; // the next chunk after the image data read so far
