@@ -175,6 +175,7 @@ void benchNormals(const BenchNormalsOptions& o) {
     w.commit();
   }
   std::printf("\nend to end, %dx%d 16-bit PNG in and out:\n", o.size, o.size);
+  double gpuMs = 0;
   for (bool cpu : {false, true}) {
     NormalsOptions n;
     n.input = input;
@@ -186,9 +187,10 @@ void benchNormals(const BenchNormalsOptions& o) {
     // Download as runNormals prints it: none on the CPU, in place on host-coherent memory.
     std::string download = cpu ? "none" : t.downloadMs ? std::to_string(int(*t.downloadMs + 0.5)) : "in place";
     std::printf("  vkdemo normals%s --filter scharr: %.0f ms (decode %.0f, upload %.0f, kernel %.1f, compute wall %.0f, "
-                "download %s, encode %.0f)\n",
+                "download %s, encode %.0f), %.1f MB\n",
                 cpu ? " --cpu" : "", t.totalMs, t.decodeMs, t.uploadMs, t.kernelMs, t.computeWallMs, download.c_str(),
-                t.encodeMs);
+                t.encodeMs, double(std::filesystem::file_size(output)) / 1e6);
+    if (!cpu) gpuMs = t.totalMs;
   }
   std::string script = (dir / "opencv_normals.py").string();
   {
@@ -211,8 +213,12 @@ void benchNormals(const BenchNormalsOptions& o) {
   char line[64] = {0};
   bool ok = p && std::fgets(line, sizeof line, p);
   int rc = p ? pclose(p) : -1;
-  if (ok && rc == 0)
-    std::printf("  OpenCV (python3-opencv: imread, Scharr, normalise, imwrite 16-bit): %s ms\n", strtok(line, "\n"));
+  if (ok && rc == 0) {
+    const double cvMs = std::atof(line), cvBytes = double(std::filesystem::file_size(dir / "opencv.png"));
+    std::printf("  OpenCV (python3-opencv: imread, Scharr, normalise, imwrite 16-bit): %.0f ms, %.1f MB\n", cvMs, cvBytes / 1e6);
+    std::printf("  vkdemo normals (GPU) / OpenCV: time %.2f, file size %.2f\n", gpuMs / cvMs,
+                double(std::filesystem::file_size(output)) / cvBytes);
+  }
   else
     std::printf("  OpenCV comparison skipped: python3-opencv is not installed (apt-get install python3-opencv)\n");
   std::filesystem::remove_all(dir);
