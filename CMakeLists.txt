@@ -31,6 +31,10 @@ find_package(CLI11 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(Threads REQUIRED)
+# The window (vkdemo --window): GLFW, and Dear ImGui 1.86 with its GLFW and Vulkan back ends
+# compiled into Debian's static libimgui.a (pkg-config: imgui, which brings stb's include path).
+find_package(glfw3 REQUIRED)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 find_program(SPIRV_VAL spirv-val)
 
@@ -50,7 +54,7 @@ vkdemo_compile_shaders(vkdemo_shaders "${SHADER_SOURCES}")
 # --- Vulkan code --------------------------------------------------------------
 file(GLOB GPU_SOURCES CONFIGURE_DEPENDS src/gpu/*.cpp)
 add_library(vkdemo_gpu STATIC ${GPU_SOURCES})
-target_link_libraries(vkdemo_gpu PUBLIC vkdemo_core vkdemo_shaders Vulkan::Vulkan)
+target_link_libraries(vkdemo_gpu PUBLIC vkdemo_core vkdemo_shaders Vulkan::Vulkan glfw PkgConfig::IMGUI)
 
 # --- the command line -----------------------------------------------------------
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)

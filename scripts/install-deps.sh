@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
 # Every Debian 12 package vkdemo's build and tests need (run as root, or with sudo).
+# libglfw3-dev and libimgui-dev are the window's (vkdemo --window); xvfb (and xauth, which
+# xvfb-run needs) give its tests a display.
 # clang, libclang-rt-14-dev (ASan, UBSan, libFuzzer) and llvm-14 (llvm-symbolizer, for readable
 # reports) are for CI's sanitizer build and fuzzers.
 set -euo pipefail
@@ -10,4 +12,5 @@ apt-get install -y --no-install-recommends \
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslang-tools spirv-tools \
   libglm-dev libopenimageio-dev libcli11-dev libtbb-dev libgtest-dev libtinygltf-dev \
   fonts-dejavu-core \
+  libglfw3-dev libimgui-dev xvfb xauth \
   clang libclang-rt-14-dev llvm-14

@@ -6,6 +6,8 @@ file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(vkdemo_tests ${TEST_SOURCES})
 # The one numeric-option rule is tested in process, without a command line around it.
 target_sources(vkdemo_tests PRIVATE ${CMAKE_SOURCE_DIR}/src/cli/option_checks.cpp)
+# So are the window's camera controls and key map (the window itself runs as the program, under Xvfb).
+target_sources(vkdemo_tests PRIVATE ${CMAKE_SOURCE_DIR}/src/cli/viewer_controls.cpp)
 target_link_libraries(vkdemo_tests PRIVATE vkdemo_gpu CLI11::CLI11 TinyGLTF::TinyGLTF GTest::gtest GTest::gtest_main)
 # Preloaded into vkdemo by the fault tests: failures no file system gives on demand.
 add_library(vkdemo_fault_shim SHARED shim/fault_shim.cpp)

@@ -89,12 +89,15 @@ inline std::string shellQuote(const std::string& s) {
 
 // Runs the built vkdemo with `args`; stdout through the pipe, stderr through a file so the two
 // cannot be confused.
-// `cwd`: the folder to run in (default: the test's own).
-inline RunResult runVkdemo(const std::vector<std::string>& args, const std::string& cwd = "") {
+// `cwd`: the folder to run in (default: the test's own). `launcher`: a shell prefix, e.g.
+// "env DISPLAY=:3" (not quoted: it is shell words).
+inline RunResult runVkdemo(const std::vector<std::string>& args, const std::string& cwd = "",
+                           const std::string& launcher = "") {
   static int counter = 0;
   auto errPath = std::filesystem::temp_directory_path() /
                  ("vkdemo-stderr-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + ".txt");
-  std::string command = (cwd.empty() ? "" : "cd " + shellQuote(cwd) + " && ") + shellQuote(VKDEMO_BINARY);
+  std::string command = (cwd.empty() ? "" : "cd " + shellQuote(cwd) + " && ") + (launcher.empty() ? "" : launcher + " ") +
+                        shellQuote(VKDEMO_BINARY);
   for (const auto& a : args) command += " " + shellQuote(a);
   command += " 2>" + shellQuote(errPath.string());
   RunResult r;

@@ -1,6 +1,7 @@
 // vkdemo: surface detail without geometry — normal maps, bump, parallax, displacement.
 #include "cli/commands.h"
 #include "cli/render_command.h"
+#include "cli/window_command.h"
 #include "core/image_io.h"
 #include "core/output_file.h"
 
@@ -17,6 +18,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(0, 1);
   vkdemo::RenderOptions render;
   vkdemo::addRenderOptions(app, render);
+  vkdemo::WindowOptions window;
+  vkdemo::addWindowOptions(app, window);
   // Parse errors get the same one-line form as every other error (CLI11 adds "Run with --help ...").
   app.failure_message([](const CLI::App*, const CLI::Error& e) {
     std::string message = e.what();
@@ -37,7 +40,14 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   try {
-    if (app.get_subcommands().empty()) vkdemo::runRender(render);
+    if (app.get_subcommands().empty()) {
+      if (window.enabled) {
+        vkdemo::runWindow(render, window);
+      } else {
+        vkdemo::checkWindowOptionsUnused(window);
+        vkdemo::runRender(render);
+      }
+    }
     for (auto& run : runners) run();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vkdemo: %s\n", e.what());

@@ -180,8 +180,6 @@ PreparedScene prepareScene(RenderOptions& o) {
   return p;
 }
 
-namespace {
-
 // --height auto: every normal texture's heights by least-squares integration on the GPU (the
 // pass of `vkdemo heights`), at strength 1, so they come out in texels; the relief depth they
 // imply is their range × the world size of a texel. Returns the GPU time of the solves.
@@ -238,6 +236,25 @@ double heightsFromNormalMaps(const Context& ctx, Scene& scene, RenderOptions& o)
   if (!o.heightScaleGiven && depth > 0.0) o.settings.heightScale = float(depth);
   return ms;
 }
+
+bool sceneHasRelief(const Scene& scene, const RenderOptions& o) {
+  bool relief = true;
+  for (const SceneObject& obj : scene.objects) {
+    const SceneMaterial& m = scene.materials[size_t(obj.material)];
+    relief = relief && (m.height.present() || (o.heightFile == "auto" && m.normal.present()));
+  }
+  return relief;
+}
+
+void checkReliefAvailable(const std::vector<View>& views, bool relief, const RenderOptions& o) {
+  for (const View& v : views)
+    if (needsHeights(v.mode) && !relief)
+      throw std::runtime_error("--mode " + o.mode + " needs heights, and " + o.model +
+                               " has none: pass --height FILE (a height image in the uv space of its normal texture), "
+                               "or use --mode normal or diffuse");
+}
+
+namespace {
 
 // Labels each view of `compare` in its top-left corner, in white on a dark band.
 void drawLabels(std::vector<uint8_t>& rgba, int width, int height, const std::vector<View>& views) {
@@ -301,17 +318,9 @@ void runRender(RenderOptions o) {
   checkOutputPath(o.output);
   auto start = std::chrono::steady_clock::now();
   PreparedScene prepared = prepareScene(o);
-  bool relief = true;
-  for (const SceneObject& obj : prepared.scene.objects) {
-    const SceneMaterial& m = prepared.scene.materials[size_t(obj.material)];
-    relief = relief && (m.height.present() || (o.heightFile == "auto" && m.normal.present()));
-  }
+  const bool relief = sceneHasRelief(prepared.scene, o);
   auto views = viewsForMode(o.mode, {width, height}, relief);
-  for (const View& v : views)
-    if (needsHeights(v.mode) && !relief)
-      throw std::runtime_error("--mode " + o.mode + " needs heights, and " + o.model +
-                               " has none: pass --height FILE (a height image in the uv space of its normal texture), "
-                               "or use --mode normal or diffuse");
+  checkReliefAvailable(views, relief, o);
   GpuSession session(o.device, !o.noTessellation);
   Context& ctx = session.ctx();
   double heightsMs = 0.0;

@@ -42,6 +42,15 @@ struct PreparedScene {
 };
 PreparedScene prepareScene(RenderOptions& options);
 
+// Whether every drawn material has heights (given, or to be integrated by --height auto).
+bool sceneHasRelief(const Scene& scene, const RenderOptions& options);
+// Throws the command line's message when a view of the mode needs heights the scene lacks.
+void checkReliefAvailable(const std::vector<View>& views, bool relief, const RenderOptions& options);
+
+// --height auto: heights integrated from each normal map by the heights pass, and the relief
+// depth they imply unless --height-scale was given. Returns the GPU time of the solves.
+double heightsFromNormalMaps(const Context& ctx, Scene& scene, RenderOptions& options);
+
 void runRender(RenderOptions options);
 
 } // namespace vkdemo

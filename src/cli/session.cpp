@@ -15,8 +15,8 @@ void addDeviceOptions(CLI::App& app, DeviceOptions& options) {
       ->check(numberIn({0, 2147483647, false, false, true}));
 }
 
-GpuSession::GpuSession(const DeviceOptions& options, bool wantTessellation) {
-  ContextOptions o;
+GpuSession::GpuSession(const DeviceOptions& options, bool wantTessellation, ContextOptions base) {
+  ContextOptions o = std::move(base);
   o.validate = options.validate;
   o.deviceIndex = options.device;
   o.wantTessellation = wantTessellation;

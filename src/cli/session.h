@@ -16,7 +16,8 @@ void addDeviceOptions(CLI::App& app, DeviceOptions& options);
 
 class GpuSession {
 public:
-  explicit GpuSession(const DeviceOptions& options, bool wantTessellation = true);
+  // `base`: what a window adds (extensions, presentation); the device options fill the rest.
+  explicit GpuSession(const DeviceOptions& options, bool wantTessellation = true, ContextOptions base = {});
   ~GpuSession();
   GpuSession(const GpuSession&) = delete;
   GpuSession& operator=(const GpuSession&) = delete;

@@ -64,14 +64,14 @@ VkDebugUtilsMessengerCreateInfoEXT messengerInfo(Context* ctx) {
 }
 
 // `ctx` receives the messages of instance creation and destruction too (null: no validation).
-VkInstance createInstance(Context* ctx) {
+VkInstance createInstance(Context* ctx, const std::vector<const char*>& wanted = {}) {
   const bool validate = ctx != nullptr;
   VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
   app.pApplicationName = "vkdemo";
   app.apiVersion = VK_API_VERSION_1_3;
   VkInstanceCreateInfo info{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
   info.pApplicationInfo = &app;
-  std::vector<const char*> extensions;
+  std::vector<const char*> extensions = wanted;
   std::vector<const char*> layers;
   // Synchronisation validation catches missing barriers between the compute pass and the
   // graphics passes, which core validation does not.
@@ -101,6 +101,11 @@ VkInstance createInstance(Context* ctx) {
   if (r == VK_ERROR_INCOMPATIBLE_DRIVER)
     throw std::runtime_error("no Vulkan 1.3 driver found (on a machine without a GPU: "
                              "apt-get install mesa-vulkan-drivers for lavapipe)");
+  if (r == VK_ERROR_EXTENSION_NOT_PRESENT) {
+    std::string names;
+    for (const char* e : wanted) names += std::string(names.empty() ? "" : ", ") + e;
+    throw std::runtime_error("the Vulkan loader lacks an instance extension the window needs (" + names + ")");
+  }
   VK_CHECK(r);
   return instance;
 }
@@ -111,6 +116,38 @@ std::vector<VkPhysicalDevice> physicalDevices(VkInstance instance) {
   std::vector<VkPhysicalDevice> devices(count);
   VK_CHECK(vkEnumeratePhysicalDevices(instance, &count, devices.data()));
   return devices;
+}
+
+bool hasDeviceExtension(VkPhysicalDevice device, const char* name) {
+  uint32_t count = 0;
+  VK_CHECK(vkEnumerateDeviceExtensionProperties(device, nullptr, &count, nullptr));
+  std::vector<VkExtensionProperties> extensions(count);
+  VK_CHECK(vkEnumerateDeviceExtensionProperties(device, nullptr, &count, extensions.data()));
+  for (auto& e : extensions)
+    if (std::strcmp(e.extensionName, name) == 0) return true;
+  return false;
+}
+
+// The first family with graphics and compute (and presentation, when asked); -1 if none.
+int chooseQueueFamily(VkInstance instance, VkPhysicalDevice device, const ContextOptions& options) {
+  uint32_t count = 0;
+  vkGetPhysicalDeviceQueueFamilyProperties(device, &count, nullptr);
+  std::vector<VkQueueFamilyProperties> families(count);
+  vkGetPhysicalDeviceQueueFamilyProperties(device, &count, families.data());
+  const VkQueueFlags needed = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
+  for (uint32_t i = 0; i < count; ++i) {
+    if ((families[i].queueFlags & needed) != needed) continue;
+    if (options.canPresent && !options.canPresent(instance, device, i)) continue;
+    return int(i);
+  }
+  return -1;
+}
+
+// Whether the device can run the window's part: its extensions and a presenting queue.
+bool servesWindow(VkInstance instance, VkPhysicalDevice device, const ContextOptions& options) {
+  for (const char* e : options.deviceExtensions)
+    if (!hasDeviceExtension(device, e)) return false;
+  return chooseQueueFamily(instance, device, options) >= 0;
 }
 
 std::string versionString(uint32_t v) {
@@ -143,7 +180,7 @@ std::vector<DeviceInfo> listDevices() {
 
 void createContext(Context& ctx, const ContextOptions& options) {
   bool validate = options.validate || validationRequestedByEnvironment();
-  ctx.instance = createInstance(validate ? &ctx : nullptr);
+  ctx.instance = createInstance(validate ? &ctx : nullptr, options.instanceExtensions);
   if (validate) {
     VkDebugUtilsMessengerCreateInfoEXT info = messengerInfo(&ctx);
     auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
@@ -166,12 +203,15 @@ void createContext(Context& ctx, const ContextOptions& options) {
       VkPhysicalDeviceProperties p;
       vkGetPhysicalDeviceProperties(devices[i], &p);
       if (p.apiVersion < VK_API_VERSION_1_3) continue;
+      if (!servesWindow(ctx.instance, devices[i], options)) continue;
       if (typeRank(p.deviceType) < bestRank) {
         bestRank = typeRank(p.deviceType);
         chosen = static_cast<int>(i);
       }
     }
-    if (chosen < 0) throw std::runtime_error("no Vulkan 1.3 device found (see 'vkdemo devices')");
+    if (chosen < 0)
+      throw std::runtime_error(options.canPresent ? "no Vulkan 1.3 device can present to this display (see 'vkdemo devices')"
+                                                  : "no Vulkan 1.3 device found (see 'vkdemo devices')");
   }
   ctx.physicalDevice = devices[chosen];
   vkGetPhysicalDeviceProperties(ctx.physicalDevice, &ctx.properties);
@@ -181,21 +221,22 @@ void createContext(Context& ctx, const ContextOptions& options) {
     throw std::runtime_error("device " + std::to_string(chosen) + " (" + ctx.deviceName +
                              ") does not support Vulkan 1.3");
 
-  uint32_t familyCount = 0;
-  vkGetPhysicalDeviceQueueFamilyProperties(ctx.physicalDevice, &familyCount, nullptr);
-  std::vector<VkQueueFamilyProperties> families(familyCount);
-  vkGetPhysicalDeviceQueueFamilyProperties(ctx.physicalDevice, &familyCount, families.data());
-  bool found = false;
-  for (uint32_t i = 0; i < familyCount; ++i) {
-    if ((families[i].queueFlags & (VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT)) ==
-        (VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT)) {
-      ctx.queueFamily = i;
-      ctx.timestamps = families[i].timestampValidBits > 0;
-      found = true;
-      break;
-    }
+  for (const char* e : options.deviceExtensions)
+    if (!hasDeviceExtension(ctx.physicalDevice, e))
+      throw std::runtime_error("device " + ctx.deviceName + " lacks " + e);
+  const int family = chooseQueueFamily(ctx.instance, ctx.physicalDevice, options);
+  if (family < 0)
+    throw std::runtime_error("device " + ctx.deviceName +
+                             (options.canPresent ? " has no graphics+compute queue that can present to this display"
+                                                 : " has no graphics+compute queue"));
+  ctx.queueFamily = uint32_t(family);
+  {
+    uint32_t count = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(ctx.physicalDevice, &count, nullptr);
+    std::vector<VkQueueFamilyProperties> families(count);
+    vkGetPhysicalDeviceQueueFamilyProperties(ctx.physicalDevice, &count, families.data());
+    ctx.timestamps = families[ctx.queueFamily].timestampValidBits > 0;
   }
-  if (!found) throw std::runtime_error("device " + ctx.deviceName + " has no graphics+compute queue");
 
   VkPhysicalDeviceFeatures supported;
   vkGetPhysicalDeviceFeatures(ctx.physicalDevice, &supported);
@@ -205,6 +246,8 @@ void createContext(Context& ctx, const ContextOptions& options) {
   // Mip generation by compute writes each texture format through one shader (mips.comp).
   ctx.storageWriteWithoutFormat = supported.shaderStorageImageWriteWithoutFormat;
   enabled.shaderStorageImageWriteWithoutFormat = ctx.storageWriteWithoutFormat;
+  ctx.fillModeNonSolid = supported.fillModeNonSolid;
+  enabled.fillModeNonSolid = ctx.fillModeNonSolid;
 
   VkPhysicalDeviceVulkan13Features supported13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
   VkPhysicalDeviceFeatures2 features2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &supported13};
@@ -225,6 +268,8 @@ void createContext(Context& ctx, const ContextOptions& options) {
   info.queueCreateInfoCount = 1;
   info.pQueueCreateInfos = &queueInfo;
   info.pEnabledFeatures = &enabled;
+  info.enabledExtensionCount = uint32_t(options.deviceExtensions.size());
+  info.ppEnabledExtensionNames = options.deviceExtensions.data();
   VK_CHECK(vkCreateDevice(ctx.physicalDevice, &info, nullptr, &ctx.device));
   vkGetDeviceQueue(ctx.device, ctx.queueFamily, 0, &ctx.queue);
 
@@ -232,11 +277,14 @@ void createContext(Context& ctx, const ContextOptions& options) {
   poolInfo.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
   poolInfo.queueFamilyIndex = ctx.queueFamily;
   VK_CHECK(vkCreateCommandPool(ctx.device, &poolInfo, nullptr, &ctx.commandPool));
+  VkFenceCreateInfo fenceInfo{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  VK_CHECK(vkCreateFence(ctx.device, &fenceInfo, nullptr, &ctx.oneShotFence));
 }
 
 void destroyContext(Context& ctx) {
   if (ctx.device) {
     vkDeviceWaitIdle(ctx.device);
+    vkDestroyFence(ctx.device, ctx.oneShotFence, nullptr);
     vkDestroyCommandPool(ctx.device, ctx.commandPool, nullptr);
     vkDestroyDevice(ctx.device, nullptr);
   }
@@ -247,6 +295,7 @@ void destroyContext(Context& ctx) {
   }
   if (ctx.instance) vkDestroyInstance(ctx.instance, nullptr);
   ctx.device = VK_NULL_HANDLE;
+  ctx.oneShotFence = VK_NULL_HANDLE;
   ctx.messenger = VK_NULL_HANDLE;
   ctx.instance = VK_NULL_HANDLE;
 }

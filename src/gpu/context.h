@@ -3,6 +3,7 @@
 #include "gpu/vk_check.h"
 
 #include <atomic>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,11 @@ struct ContextOptions {
   bool validate = false;       // VK_LAYER_KHRONOS_validation (+ synchronisation validation)
   int deviceIndex = -1;        // -1: prefer a discrete GPU, then integrated, then CPU
   bool wantTessellation = true;
+  std::vector<const char*> instanceExtensions; // e.g. the window system's surface extensions
+  std::vector<const char*> deviceExtensions;   // e.g. VK_KHR_swapchain; a device without them is refused
+  // Set by a window: the queue family must be able to present to it, and a device with no such
+  // family is passed over (or refused when --device names it).
+  std::function<bool(VkInstance, VkPhysicalDevice, uint32_t family)> canPresent;
 };
 
 struct DeviceInfo {
@@ -37,6 +43,10 @@ struct Context {
   bool tessellation = false;        // tessellationShader feature enabled
   bool timestamps = false;          // queue family supports timestamps
   bool storageWriteWithoutFormat = false; // shaderStorageImageWriteWithoutFormat enabled
+  bool fillModeNonSolid = false;    // enabled: wireframe pipelines can be made
+  // Reused by every submitAndWait (reset before each): creating one per submission cost a
+  // driver object per upload, pass and frame.
+  VkFence oneShotFence = VK_NULL_HANDLE;
   std::string deviceName;
   // Counted by the debug messenger; a run with validation that saw errors fails.
   std::atomic<int> validationErrors{0};

@@ -486,7 +486,7 @@ VkPipeline createScenePipeline(const Context& ctx, const Renderer& r, const Scen
   viewport.viewportCount = 1;
   viewport.scissorCount = 1;
   VkPipelineRasterizationStateCreateInfo raster{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
-  raster.polygonMode = VK_POLYGON_MODE_FILL;
+  raster.polygonMode = key.wireframe ? VK_POLYGON_MODE_LINE : VK_POLYGON_MODE_FILL;
   raster.lineWidth = 1.0f;
   raster.cullMode = key.doubleSided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT;
   // Meshes are counter-clockwise seen from outside (glTF). The projection's y flip and Vulkan's
@@ -542,7 +542,9 @@ VkPipeline createScenePipeline(const Context& ctx, const Renderer& r, const Scen
 
 } // namespace
 
-void createRenderer(const Context& ctx, Renderer& r, const SceneGpu& scene, VkFormat colorFormat, VkFormat depthFormat) {
+void createRenderer(const Context& ctx, Renderer& r, const SceneGpu& scene, VkFormat colorFormat, VkFormat depthFormat,
+                    bool wireframe) {
+  if (wireframe && !ctx.fillModeNonSolid) throw std::logic_error("createRenderer: wireframe needs fillModeNonSolid");
   r.colorFormat = colorFormat;
   r.depthFormat = depthFormat;
   const VkShaderStageFlags stages = sceneStages(ctx);
@@ -556,37 +558,39 @@ void createRenderer(const Context& ctx, Renderer& r, const SceneGpu& scene, VkFo
   VkDescriptorSetLayout sets[2] = {r.frameLayout, scene.materialLayout};
   r.layout = createPipelineLayout(ctx, sets, 2, {stages, 0, sizeof(shader::DrawConstants)});
 
-  VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1}, {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 3}};
+  VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, kFramesInFlight},
+                                   {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 3 * kFramesInFlight}};
   VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-  poolInfo.maxSets = 1;
+  poolInfo.maxSets = kFramesInFlight;
   poolInfo.poolSizeCount = 2;
   poolInfo.pPoolSizes = sizes;
   VK_CHECK(vkCreateDescriptorPool(ctx.device, &poolInfo, nullptr, &r.pool));
-  VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-  alloc.descriptorPool = r.pool;
-  alloc.descriptorSetCount = 1;
-  alloc.pSetLayouts = &r.frameLayout;
-  VK_CHECK(vkAllocateDescriptorSets(ctx.device, &alloc, &r.frameSet));
-
-  createBuffer(ctx, r.uniforms, sizeof(shader::FrameUniforms), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryUse::Upload);
   const EnvironmentGpu& env = scene.environment;
-  VkDescriptorBufferInfo ubo{r.uniforms.buffer, 0, VK_WHOLE_SIZE};
   VkDescriptorImageInfo images[3] = {
       {env.equirect, env.specular.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
       {env.equirect, env.irradiance.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
       {env.lut, env.brdfLut.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
   };
-  VkWriteDescriptorSet writes[4]{};
-  for (int i = 0; i < 4; ++i) {
-    writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-    writes[i].dstSet = r.frameSet;
-    writes[i].dstBinding = bindings[i].binding;
-    writes[i].descriptorCount = 1;
-    writes[i].descriptorType = bindings[i].descriptorType;
-    if (i == 0) writes[i].pBufferInfo = &ubo;
-    else writes[i].pImageInfo = &images[i - 1];
+  for (uint32_t slot = 0; slot < kFramesInFlight; ++slot) {
+    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    alloc.descriptorPool = r.pool;
+    alloc.descriptorSetCount = 1;
+    alloc.pSetLayouts = &r.frameLayout;
+    VK_CHECK(vkAllocateDescriptorSets(ctx.device, &alloc, &r.frameSets[slot]));
+    createBuffer(ctx, r.uniforms[slot], sizeof(shader::FrameUniforms), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryUse::Upload);
+    VkDescriptorBufferInfo ubo{r.uniforms[slot].buffer, 0, VK_WHOLE_SIZE};
+    VkWriteDescriptorSet writes[4]{};
+    for (int i = 0; i < 4; ++i) {
+      writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+      writes[i].dstSet = r.frameSets[slot];
+      writes[i].dstBinding = bindings[i].binding;
+      writes[i].descriptorCount = 1;
+      writes[i].descriptorType = bindings[i].descriptorType;
+      if (i == 0) writes[i].pBufferInfo = &ubo;
+      else writes[i].pImageInfo = &images[i - 1];
+    }
+    vkUpdateDescriptorSets(ctx.device, 4, writes, 0, nullptr);
   }
-  vkUpdateDescriptorSets(ctx.device, 4, writes, 0, nullptr);
 
   // Every pipeline once per run, up front: never while recording a frame. Blended pipelines only
   // where the target format can blend (debug targets draw blended materials opaque).
@@ -606,10 +610,12 @@ void createRenderer(const Context& ctx, Renderer& r, const SceneGpu& scene, VkFo
     }
     for (int m = 0; m < kRenderModeCount; ++m) {
       if (RenderMode(m) == RenderMode::Displacement && !ctx.tessellation) continue;
-      for (auto [doubleSided, mirrored, blended] : states) {
-        Renderer::PipelineKey key{RenderMode(m), doubleSided, mirrored, blended};
-        r.pipelines[key] = createScenePipeline(ctx, r, shaders, key);
-      }
+      for (auto [doubleSided, mirrored, blended] : states)
+        for (bool lines : {false, true}) {
+          if (lines && !wireframe) continue;
+          Renderer::PipelineKey key{RenderMode(m), doubleSided, mirrored, blended, lines};
+          r.pipelines[key] = createScenePipeline(ctx, r, shaders, key);
+        }
     }
   } catch (...) {
     for (VkShaderModule m : {shaders.vert, shaders.frag, shaders.tesc, shaders.tese}) vkDestroyShaderModule(ctx.device, m, nullptr);
@@ -620,7 +626,7 @@ void createRenderer(const Context& ctx, Renderer& r, const SceneGpu& scene, VkFo
 
 void destroyRenderer(const Context& ctx, Renderer& r) {
   for (auto& [key, p] : r.pipelines) vkDestroyPipeline(ctx.device, p, nullptr);
-  destroyBuffer(ctx, r.uniforms);
+  for (Buffer& b : r.uniforms) destroyBuffer(ctx, b);
   vkDestroyDescriptorPool(ctx.device, r.pool, nullptr);
   vkDestroyPipelineLayout(ctx.device, r.layout, nullptr);
   vkDestroyDescriptorSetLayout(ctx.device, r.frameLayout, nullptr);
@@ -638,8 +644,9 @@ void checkModeSupported(const Context& ctx, const SceneGpu& scene, RenderMode mo
 
 void recordViews(VkCommandBuffer cmd, const Context& ctx, Renderer& r, const SceneGpu& scene,
                  const std::vector<View>& views, const RenderSettings& settings, VkImage colorImage, VkImageView color,
-                 VkImage depthImage, VkImageView depth, GpuTimer& timer) {
+                 VkImage depthImage, VkImageView depth, GpuTimer& timer, uint32_t slot) {
   if (views.empty()) return;
+  if (slot >= kFramesInFlight) throw std::logic_error("recordViews: no such frame slot");
   // One uniform block serves every view: they share the camera, and their sizes differ by at
   // most a pixel (compare's odd-sized halves).
   const float maxLevel = settings.tessLevel > 0.0f
@@ -648,8 +655,8 @@ void recordViews(VkCommandBuffer cmd, const Context& ctx, Renderer& r, const Sce
   RenderSettings clamped = settings;
   if (clamped.tessLevel > 0.0f) clamped.tessLevel = maxLevel;
   auto uniforms = frameUniforms(clamped, views[0].rect.extent, maxLevel);
-  std::memcpy(r.uniforms.mapped, &uniforms, sizeof(uniforms));
-  flushBuffer(ctx, r.uniforms);
+  std::memcpy(r.uniforms[slot].mapped, &uniforms, sizeof(uniforms));
+  flushBuffer(ctx, r.uniforms[slot]);
 
   // Draw order: opaque and alpha-tested meshes, then blended ones back to front by their centres.
   std::vector<size_t> opaque, blended;
@@ -700,7 +707,7 @@ void recordViews(VkCommandBuffer cmd, const Context& ctx, Renderer& r, const Sce
     rendering.pColorAttachments = &colorAttachment;
     rendering.pDepthAttachment = &depthAttachment;
     vkCmdBeginRendering(cmd, &rendering);
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.layout, 0, 1, &r.frameSet, 0, nullptr);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.layout, 0, 1, &r.frameSets[slot], 0, nullptr);
     VkViewport vp{float(view.rect.offset.x), float(view.rect.offset.y), float(view.rect.extent.width),
                   float(view.rect.extent.height), 0.0f, 1.0f};
     vkCmdSetViewport(cmd, 0, 1, &vp);
@@ -715,7 +722,7 @@ void recordViews(VkCommandBuffer cmd, const Context& ctx, Renderer& r, const Sce
         const GpuMaterial& material = scene.materials[size_t(mesh.material)];
         const glm::mat3 m3(mesh.model);
         const float det = glm::determinant(m3);
-        Renderer::PipelineKey key{view.mode, material.doubleSided, det < 0.0f, list == &blended};
+        Renderer::PipelineKey key{view.mode, material.doubleSided, det < 0.0f, list == &blended, settings.wireframe};
         auto it = r.pipelines.find(key);
         if (it == r.pipelines.end()) {
           key.blended = false; // a target that cannot blend draws blended materials opaque

@@ -15,6 +15,10 @@
 
 namespace vkdemo {
 
+// Frames the CPU may record while the GPU still draws earlier ones (the window's two; the
+// offscreen path waits for each and uses slot 0). Each has its own uniform block.
+constexpr uint32_t kFramesInFlight = 2;
+
 enum class RenderMode { Diffuse, Normal, Bump, Parallax, Steep, Pom, Displacement };
 constexpr int kRenderModeCount = 7;
 const char* toString(RenderMode mode);
@@ -40,6 +44,7 @@ struct RenderSettings {
   // The seed's per-fragment frame (renormalised, re-orthogonalised: for `average` tangents)
   // rather than the interpolated one MikkTSpace's bakers invert (file and MikkTSpace tangents).
   bool seedFrame = false;
+  bool wireframe = false; // polygon edges only, on a renderer made with wireframe pipelines
 };
 
 struct GpuMesh {
@@ -85,8 +90,10 @@ struct Renderer {
   VkDescriptorSetLayout frameLayout = VK_NULL_HANDLE;
   VkPipelineLayout layout = VK_NULL_HANDLE;
   VkDescriptorPool pool = VK_NULL_HANDLE;
-  VkDescriptorSet frameSet = VK_NULL_HANDLE;
-  Buffer uniforms;
+  // Per frame in flight: recording frame k writes slot k's uniforms while the GPU may still
+  // read the other slot's.
+  std::array<VkDescriptorSet, kFramesInFlight> frameSets{};
+  std::array<Buffer, kFramesInFlight> uniforms{};
   // Pipelines per mode × cull mode × front face × blending, for the combinations the scene
   // uses. Static state rather than dynamic: lavapipe compiles a draw-time variant of a pipeline
   // whose cull mode or front face is dynamic, 200-300 ms on the first draw of each.
@@ -95,14 +102,16 @@ struct Renderer {
     bool doubleSided; // cull none, else back faces
     bool mirrored;    // clockwise front faces: a transform with negative determinant
     bool blended;     // alpha blending, no depth writes (on targets that can blend)
+    bool wireframe;   // polygon mode line (renderers made with `wireframe`)
     auto operator<=>(const PipelineKey&) const = default;
   };
   std::map<PipelineKey, VkPipeline> pipelines;
   VkFormat colorFormat = VK_FORMAT_UNDEFINED, depthFormat = VK_FORMAT_UNDEFINED;
 };
 
+// `wireframe`: also the line pipelines RenderSettings::wireframe draws with (needs ctx.fillModeNonSolid).
 void createRenderer(const Context& ctx, Renderer& renderer, const SceneGpu& scene, VkFormat colorFormat,
-                    VkFormat depthFormat);
+                    VkFormat depthFormat, bool wireframe = false);
 void destroyRenderer(const Context& ctx, Renderer& renderer);
 
 // One view: a mode drawn into a rectangle of the target.
@@ -114,10 +123,11 @@ struct View {
 // Throws with a clear message when a view asks for something the device or the scene lacks.
 void checkModeSupported(const Context& ctx, const SceneGpu& scene, RenderMode mode);
 
-// Records the views into colour/depth (both already in attachment layouts), one timed pass each.
+// Records the views into colour/depth (both already in attachment layouts), one timed pass each,
+// with the uniforms of frame slot `slot` (< kFramesInFlight; its previous frame must have completed).
 void recordViews(VkCommandBuffer cmd, const Context& ctx, Renderer& renderer, const SceneGpu& scene,
                  const std::vector<View>& views, const RenderSettings& settings, VkImage colorImage,
-                 VkImageView color, VkImage depthImage, VkImageView depth, GpuTimer& timer);
+                 VkImageView color, VkImage depthImage, VkImageView depth, GpuTimer& timer, uint32_t slot = 0);
 
 // Patches per draw call for displacement at `maxLevel`: lavapipe silently drops output when one
 // draw generates more than 2^16 tessellated vertices, so (patches)·(level + 1)² stays below it.

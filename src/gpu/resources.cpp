@@ -182,15 +182,12 @@ VkCommandBuffer beginOneShot(const Context& ctx) {
 
 void submitAndWait(const Context& ctx, VkCommandBuffer cmd) {
   VK_CHECK(vkEndCommandBuffer(cmd));
-  VkFenceCreateInfo fenceInfo{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-  VkFence fence;
-  VK_CHECK(vkCreateFence(ctx.device, &fenceInfo, nullptr, &fence));
   VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
   submit.commandBufferCount = 1;
   submit.pCommandBuffers = &cmd;
-  VkResult r = vkQueueSubmit(ctx.queue, 1, &submit, fence);
-  if (r >= 0) r = vkWaitForFences(ctx.device, 1, &fence, VK_TRUE, UINT64_MAX);
-  vkDestroyFence(ctx.device, fence, nullptr);
+  VkResult r = vkResetFences(ctx.device, 1, &ctx.oneShotFence);
+  if (r >= 0) r = vkQueueSubmit(ctx.queue, 1, &submit, ctx.oneShotFence);
+  if (r >= 0) r = vkWaitForFences(ctx.device, 1, &ctx.oneShotFence, VK_TRUE, UINT64_MAX);
   vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &cmd);
   VK_CHECK(r);
 }
@@ -231,8 +228,12 @@ std::vector<double> readGpuTimes(const Context& ctx, const GpuTimer& timer) {
   std::vector<double> ms(timer.used, 0.0);
   if (!timer.enabled || timer.used == 0) return ms;
   std::vector<uint64_t> ticks(2 * timer.used);
-  VK_CHECK(vkGetQueryPoolResults(ctx.device, timer.pool, 0, 2 * timer.used, ticks.size() * sizeof(uint64_t),
-                                 ticks.data(), sizeof(uint64_t), VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+  // No WAIT_BIT: the caller has waited for the submission, so the results are there; a read that
+  // would block (a frame still in flight) is a bug, not a stall to hide.
+  const VkResult r = vkGetQueryPoolResults(ctx.device, timer.pool, 0, 2 * timer.used, ticks.size() * sizeof(uint64_t),
+                                           ticks.data(), sizeof(uint64_t), VK_QUERY_RESULT_64_BIT);
+  VK_CHECK(r);
+  if (r == VK_NOT_READY) throw std::logic_error("readGpuTimes: read before the submission that wrote them completed");
   for (uint32_t i = 0; i < timer.used; ++i)
     ms[i] = double(ticks[2 * i + 1] - ticks[2 * i]) * timer.periodNs * 1e-6;
   return ms;
