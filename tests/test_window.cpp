@@ -2,6 +2,9 @@
 // (synchronisation validation and the swapchain included), screenshots against the offscreen
 // render of the same view, a resize, and the case with no display.
 #include "cli/viewer_controls.h"
+#include "core/builtin_scene.h"
+#include "core/environment.h"
+#include "gpu/frame.h"
 #include "gpu/swapchain.h"
 #include "test_util.h"
 
@@ -54,7 +57,7 @@ private:
 };
 
 class WindowTest : public ::testing::Test {
-protected:
+public:
   VirtualDisplay x;
   TempDir dir;
   void SetUp() override { ASSERT_FALSE(x.display().empty()) << "Xvfb did not start (apt-get install xvfb)"; }
@@ -114,6 +117,8 @@ TEST_F(WindowTest, ScreenshotMatchesTheOffscreenRender) {
     auto cmp = windowVersusOffscreen(*this, {"--mode", mode, "--camera", "40,30,4"}, "256x160", {}, "shot.png");
     EXPECT_EQ(cmp.nfail, 0u) << mode << ": max error " << cmp.maxerror << " at " << cmp.maxx << "," << cmp.maxy;
     EXPECT_LT(cmp.meanerror, 0.5 / 255.0) << mode;
+    std::printf("%s: window vs offscreen, max %.0f/255, mean %.4f/255, %zu pixels differ\n", mode, cmp.maxerror * 255.0,
+                cmp.meanerror * 255.0, size_t(cmp.nwarn));
   }
 }
 
@@ -176,6 +181,33 @@ TEST(WindowCli, BadResizeIsOneLine) {
 }
 
 // --- the parts without a window ------------------------------------------------------------
+
+// The window's relief depth slider: a new depth remakes the normal maps in place, and the
+// image is then the one a fresh start at that depth gives, exactly.
+class ReliefDepthTest : public GpuTest {};
+
+TEST_F(ReliefDepthTest, RemadeNormalMapsMatchAFreshStart) {
+  const Scene scene = makeBuiltinScene(128);
+  const EnvironmentImage sky = makeSkyEnvironment();
+  const auto views = viewsForMode("normal", {160, 96});
+  RenderSettings deep;
+  deep.heightScale = 0.06f;
+  FrameSetup fresh, remade;
+  createFrameSetup(ctx, fresh, scene, sky, deep.heightScale, 160, 96);
+  const std::vector<uint8_t> expected = renderFrame(ctx, fresh, views, deep).rgba;
+  const float freshStrength = fresh.scene.normalStrength;
+  destroyFrameSetup(ctx, fresh);
+
+  createFrameSetup(ctx, remade, scene, sky, RenderSettings{}.heightScale, 160, 96);
+  const std::vector<uint8_t> before = renderFrame(ctx, remade, views, deep).rgba;
+  remakeNormalMaps(ctx, remade.scene, scene, deep.heightScale, remade.normalPass);
+  const std::vector<uint8_t> after = renderFrame(ctx, remade, views, deep).rgba;
+  EXPECT_FLOAT_EQ(remade.scene.normalStrength, freshStrength);
+  destroyFrameSetup(ctx, remade);
+  // Normal mapping reads only the normal map for relief: before, it showed the old depth's.
+  EXPECT_NE(before, expected);
+  EXPECT_EQ(after, expected);
+}
 
 TEST(Swapchain, PresentModes) {
   const std::vector<VkPresentModeKHR> all = {VK_PRESENT_MODE_FIFO_KHR, VK_PRESENT_MODE_IMMEDIATE_KHR,

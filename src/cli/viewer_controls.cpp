@@ -81,7 +81,7 @@ void drawPanel(ViewerState& s, const PanelInfo& info) {
                                         ImGuiSliderFlags_Logarithmic);
   s.editingDepth = ImGui::IsItemActive();
   if (info.depthRemakesNormals ? ImGui::IsItemDeactivatedAfterEdit() : moved) {
-    s.rebuild = s.rebuild || (info.depthRemakesNormals && s.depth != r.heightScale);
+    s.remakeNormals = s.remakeNormals || (info.depthRemakesNormals && s.depth != r.heightScale);
     r.heightScale = s.depth;
   }
   int layers[2] = {int(r.layers.x), int(r.layers.y)};
@@ -106,7 +106,7 @@ void drawPanel(ViewerState& s, const PanelInfo& info) {
     for (int c = 0; c < kDebugChannelCount; ++c)
       if (channel == channels[size_t(c)]) r.debug = DebugChannel(c);
   if (info.wireframe) ImGui::Checkbox("wireframe (W)", &r.wireframe);
-  if (info.model && chooseName("tangents", s.tangents, {"mikktspace", "average"})) s.rebuild = true;
+  if (info.model && chooseName("tangents", s.tangents, {"mikktspace", "average"})) s.reload = true;
   ImGui::Text("camera: azimuth %.0f, elevation %.0f, distance %.3g", r.view.camera.x, r.view.camera.y, r.view.camera.z);
 
   ImGui::Separator();

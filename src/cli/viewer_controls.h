@@ -27,7 +27,8 @@ struct ViewerState {
   std::string tangents;       // models: mikktspace | average
   bool showPanel = true;
   bool screenshot = false;    // save the next frame
-  bool rebuild = false;       // the scene's GPU side must be made again (relief depth, tangents)
+  bool remakeNormals = false; // a new relief depth: the compute pass makes the normal maps again
+  bool reload = false;        // new tangents: the model is loaded again
   std::string status;         // the last thing that did not work, shown in the panel
   float depth = 0.0f;         // the relief depth slider's value while it is dragged
   bool editingDepth = false;

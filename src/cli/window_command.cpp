@@ -214,7 +214,7 @@ void createSlots(const Context& ctx, Viewer& v) {
 }
 
 // The scene's GPU side and the renderer's pipelines for the swapchain's format; made again
-// when the relief depth remakes the normal maps or the tangents change.
+// when the tangents change (a new relief depth only remakes the normal maps).
 void createSceneSide(const Context& ctx, Viewer& v, const PreparedScene& prepared) {
   createSceneGpu(ctx, v.scene, prepared.scene, prepared.environment, v.state.settings.heightScale, v.normalPass);
   createRenderer(ctx, v.renderer, v.scene, v.swapchain.format, v.depth.format, ctx.fillModeNonSolid);
@@ -392,19 +392,28 @@ void runLoop(const Context& ctx, Viewer& v, RenderOptions& o, PreparedScene& pre
       glfwWaitEvents(); // minimised: sleep until something happens
       continue;
     }
-    if (v.state.rebuild) {
-      // A new relief depth or tangent method: the compute pass makes the normal maps again.
+    if (v.state.remakeNormals || v.state.reload) {
+      // Nothing may sample the scene's textures while they are made again.
       VK_CHECK(vkDeviceWaitIdle(ctx.device));
-      const RenderSettings keep = v.state.settings;
-      if (o.model.size() && o.tangents != v.state.tangents) {
+      const auto t0 = std::chrono::steady_clock::now();
+      if (v.state.reload) {
+        // prepareScene frames the model again: the camera and every other setting stay.
+        const RenderSettings keep = v.state.settings;
         o.tangents = v.state.tangents;
         prepared = loadScene(ctx, o);
+        v.state.settings = keep;
+        v.state.settings.seedFrame = o.tangents == "average";
+        destroySceneSide(ctx, v);
+        createSceneSide(ctx, v, prepared);
+      } else {
+        remakeNormalMaps(ctx, v.scene, prepared.scene, v.state.settings.heightScale, v.normalPass);
       }
-      v.state.settings = keep;
-      v.state.settings.seedFrame = o.tangents == "average";
-      destroySceneSide(ctx, v);
-      createSceneSide(ctx, v, prepared);
-      v.state.rebuild = false;
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      if (v.state.reload) std::printf("tangents %s: the scene made again in %.0f ms\n", o.tangents.c_str(), ms);
+      else
+        std::printf("relief depth %g: normal maps remade in %.0f ms (compute pass %.2f ms)\n", v.state.settings.heightScale,
+                    ms, v.scene.normalMapMs);
+      v.state.remakeNormals = v.state.reload = false;
     }
 
     FrameSlot& f = v.slots[v.slot];

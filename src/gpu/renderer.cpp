@@ -136,6 +136,22 @@ struct TextureKey {
   auto operator<=>(const TextureKey&) const = default;
 };
 
+// The normal map of heights `img` at `strength` into `dst` (RGBA8, row 0 at the top), by the
+// compute pass; returns its GPU time.
+double normalsFromHeights(const Context& ctx, NormalMapPass& pass, const SceneImage& img, float strength, uint8_t* dst) {
+  HeightField field{img.width, img.height, 32, img.grey};
+  NormalMapSettings settings;
+  settings.strength = strength;
+  settings.filter = GradientFilter::Central4; // float heights: the most accurate kernel
+  settings.wrap = Wrap::Repeat;               // relief textures tile
+  NormalMapStats stats = computeNormalMapGpu(ctx, pass, field, settings, Encoding::Unorm8,
+                                             [&](int row0, int row1, const void* texels) {
+                                               std::memcpy(dst + size_t(row0) * size_t(img.width) * 4, texels,
+                                                           size_t(row1 - row0) * size_t(img.width) * 4);
+                                             });
+  return stats.kernelMs;
+}
+
 // Default textures: white (base colour, metal-roughness, occlusion, emissive multiply their
 // factors by 1), the flat normal (SPEC.md §1: exactly (128, 128, 255)) and h = 1 (no relief).
 enum DefaultTexture { kWhite, kFlatNormal, kFlatHeight, kDefaultCount };
@@ -232,20 +248,11 @@ void fillScene(const Context& ctx, SceneGpu& gpu, const Scene& scene, const Envi
   // The normal map the compute pass makes from heights, with the relief depth's strength.
   auto normalFromHeight = [&](int imageIndex, float worldUnitsPerUv, double& kernelMs) -> int {
     const SceneImage& img = scene.images.at(size_t(imageIndex));
-    HeightField field{img.width, img.height, 32, img.grey};
-    NormalMapSettings settings;
-    settings.strength = strengthFromDepth(heightScale, img.width, worldUnitsPerUv);
-    settings.filter = GradientFilter::Central4; // float heights: the most accurate kernel
-    settings.wrap = Wrap::Repeat;               // relief textures tile
-    gpu.normalStrength = settings.strength;
+    gpu.normalStrength = strengthFromDepth(heightScale, img.width, worldUnitsPerUv);
     auto* dst = static_cast<uint8_t*>(newTexture(uint32_t(img.width), uint32_t(img.height), VK_FORMAT_R8G8B8A8_UNORM,
                                                  size_t(img.width) * size_t(img.height) * 4));
-    NormalMapStats stats = computeNormalMapGpu(ctx, normalPass, field, settings, Encoding::Unorm8,
-                                               [&](int row0, int row1, const void* texels) {
-                                                 std::memcpy(dst + size_t(row0) * size_t(img.width) * 4, texels,
-                                                             size_t(row1 - row0) * size_t(img.width) * 4);
-                                               });
-    kernelMs += stats.kernelMs;
+    kernelMs += normalsFromHeights(ctx, normalPass, img, gpu.normalStrength, dst);
+    gpu.heightNormals.push_back({int(gpu.textures.size() - 1), imageIndex, worldUnitsPerUv});
     return int(gpu.textures.size() - 1);
   };
 
@@ -419,6 +426,37 @@ void createSceneGpu(const Context& ctx, SceneGpu& gpu, const Scene& scene, const
     destroySceneGpu(ctx, gpu); // every destroy below accepts what was never created
     throw;
   }
+}
+
+void remakeNormalMaps(const Context& ctx, SceneGpu& gpu, const Scene& scene, float heightScale, NormalMapPass& normalPass) {
+  if (gpu.heightNormals.empty()) return;
+  SceneStaging stage{ctx};
+  double kernelMs = 0.0;
+  uint32_t levels = 0;
+  for (const SceneGpu::HeightNormals& made : gpu.heightNormals) {
+    const SceneImage& img = scene.images.at(size_t(made.image));
+    gpu.normalStrength = strengthFromDepth(heightScale, img.width, made.worldPerUv);
+    Buffer& b = stage.add(size_t(img.width) * size_t(img.height) * 4);
+    kernelMs += normalsFromHeights(ctx, normalPass, img, gpu.normalStrength, static_cast<uint8_t*>(b.mapped));
+    flushBuffer(ctx, b);
+    levels += gpu.textures[size_t(made.texture)].mipLevels - 1;
+  }
+  createMipGenerator(ctx, stage.mips, levels);
+  VkCommandBuffer cmd = beginOneShot(ctx);
+  for (size_t i = 0; i < gpu.heightNormals.size(); ++i) {
+    const Image& texture = gpu.textures[size_t(gpu.heightNormals[i].texture)];
+    // Earlier frames sampled every level: the new texels are written after those reads.
+    imageBarrier(cmd, texture.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                 VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, textureReaders(ctx), VK_ACCESS_2_NONE,
+                 VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT);
+    VkBufferImageCopy region{};
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.imageExtent = {texture.width, texture.height, 1};
+    vkCmdCopyBufferToImage(cmd, stage.buffers[i].buffer, texture.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+    recordMips(cmd, ctx, stage.mips, texture, textureReaders(ctx));
+  }
+  submitAndWait(ctx, cmd);
+  gpu.normalMapMs = kernelMs;
 }
 
 void destroySceneGpu(const Context& ctx, SceneGpu& gpu) {

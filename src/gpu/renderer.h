@@ -76,6 +76,13 @@ struct SceneGpu {
   bool hasRelief = false;       // every drawn material has heights
   float normalStrength = 0.0f;  // S of normal maps made from heights (SPEC.md §1), 0 if none was made
   double normalMapMs = 0.0;     // GPU time of the compute pass that made them
+  // The normal maps made from heights: which texture, from which height image, at what world
+  // size per uv (remakeNormalMaps makes them again for a new relief depth).
+  struct HeightNormals {
+    int texture, image;
+    float worldPerUv;
+  };
+  std::vector<HeightNormals> heightNormals;
   double uploadMs = 0.0;        // GPU time of texture uploads and mip generation
 };
 
@@ -85,6 +92,10 @@ struct SceneGpu {
 void createSceneGpu(const Context& ctx, SceneGpu& gpu, const Scene& scene, const EnvironmentImage& environment,
                     float heightScale, NormalMapPass& normalPass);
 void destroySceneGpu(const Context& ctx, SceneGpu& gpu);
+// A new relief depth: the compute pass makes the normal maps from heights again, with the
+// strength it implies, into the same textures (mips included), so depth and strength agree.
+// Call with no frame in flight that samples them.
+void remakeNormalMaps(const Context& ctx, SceneGpu& gpu, const Scene& scene, float heightScale, NormalMapPass& normalPass);
 
 struct Renderer {
   VkDescriptorSetLayout frameLayout = VK_NULL_HANDLE;
