@@ -92,7 +92,7 @@ OIIO::ImageBufAlgo::CompareResults windowVersusOffscreen(WindowTest& t, const st
   OIIO::ImageBuf a = readRgb(t.dir.path(shotName)), b = readRgb(t.dir.path("offscreen.png"));
   EXPECT_EQ(a.spec().width, b.spec().width);
   EXPECT_EQ(a.spec().height, b.spec().height);
-  return OIIO::ImageBufAlgo::compare(a, b, 1.5f / 255.0f, 1.5f / 255.0f);
+  return OIIO::ImageBufAlgo::compare(a, b, 1.5f / 255.0f, 0.5f / 255.0f); // nwarn: pixels off by one step
 }
 
 TEST_F(WindowTest, ScriptedRunWithOverlayWritesTheScreenshot) {
@@ -129,19 +129,19 @@ TEST_F(WindowTest, TheComparisonSeesADifferentView) {
 }
 
 TEST_F(WindowTest, ResizeDuringTheRunSurvives) {
-  // Frames 0–2 at 256x160, then the window is 200x150: the last frame must be the offscreen
+  // Frames 0–2 at 256x160, then the window is 288x200: the last frame must be the offscreen
   // render at the new size (a new swapchain, depth image and aspect ratio).
-  auto off = runVkdemo({"--mode", "parallax", "--size", "200x150", "-o", dir.path("offscreen.png")});
+  auto off = runVkdemo({"--mode", "parallax", "--size", "288x200", "-o", dir.path("offscreen.png")});
   ASSERT_EQ(off.exitCode, 0) << off.err;
-  auto r = window({"--mode", "parallax", "--size", "256x160", "--frames", "6", "--resize-at", "3", "200x150",
+  auto r = window({"--mode", "parallax", "--size", "256x160", "--frames", "6", "--resize-at", "3", "288x200",
                    "--screenshot", dir.path("shot.png")});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_EQ(r.err.find("validation"), std::string::npos) << r.err;
   OIIO::ImageBuf a = readRgb(dir.path("shot.png")), b = readRgb(dir.path("offscreen.png"));
-  ASSERT_EQ(a.spec().width, 200);
-  ASSERT_EQ(a.spec().height, 150);
+  ASSERT_EQ(a.spec().width, 288);
+  ASSERT_EQ(a.spec().height, 200);
   // With the overlay off the image is the scene's alone.
-  auto r2 = window({"--mode", "parallax", "--size", "256x160", "--frames", "6", "--resize-at", "3", "200x150",
+  auto r2 = window({"--mode", "parallax", "--size", "256x160", "--frames", "6", "--resize-at", "3", "288x200",
                     "--no-ui", "--screenshot", dir.path("plain.png")});
   ASSERT_EQ(r2.exitCode, 0) << r2.err;
   auto cmp = OIIO::ImageBufAlgo::compare(readRgb(dir.path("plain.png")), b, 1.5f / 255.0f, 1.5f / 255.0f);
