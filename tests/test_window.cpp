@@ -11,6 +11,7 @@
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 
+#include <chrono>
 #include <csignal>
 #include <sys/wait.h>
 
@@ -126,6 +127,7 @@ TEST_F(WindowTest, TheComparisonSeesADifferentView) {
   // The window at another camera: the tolerance of the test above would notice.
   auto cmp = windowVersusOffscreen(*this, {"--mode", "pom"}, "256x160", {"--camera", "30,28,4.6"}, "shot.png");
   EXPECT_GT(cmp.nfail, 100u);
+  std::printf("camera 5 degrees round: %zu of %d pixels beyond the tolerance\n", size_t(cmp.nfail), 256 * 160);
 }
 
 TEST_F(WindowTest, ResizeDuringTheRunSurvives) {
@@ -200,7 +202,11 @@ TEST_F(ReliefDepthTest, RemadeNormalMapsMatchAFreshStart) {
 
   createFrameSetup(ctx, remade, scene, sky, RenderSettings{}.heightScale, 160, 96);
   const std::vector<uint8_t> before = renderFrame(ctx, remade, views, deep).rgba;
+  const auto t0 = std::chrono::steady_clock::now();
   remakeNormalMaps(ctx, remade.scene, scene, deep.heightScale, remade.normalPass);
+  std::printf("normal maps remade in %.0f ms (compute pass %.2f ms)\n",
+              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(),
+              remade.scene.normalMapMs);
   const std::vector<uint8_t> after = renderFrame(ctx, remade, views, deep).rgba;
   EXPECT_FLOAT_EQ(remade.scene.normalStrength, freshStrength);
   destroyFrameSetup(ctx, remade);

@@ -375,8 +375,10 @@ void runLoop(const Context& ctx, Viewer& v, RenderOptions& o, PreparedScene& pre
   const ResizeAt resize = parseResizeAt(wo.resizeAt);
   std::string lastGoodMode = v.state.mode;
   Screenshot shot;
-  auto last = std::chrono::steady_clock::now();
-  for (int frame = 0; !glfwWindowShouldClose(v.window) && (wo.frames == 0 || frame < wo.frames);) {
+  const auto start = std::chrono::steady_clock::now();
+  auto last = start;
+  int frame = 0;
+  while (!glfwWindowShouldClose(v.window) && (wo.frames == 0 || frame < wo.frames)) {
     glfwPollEvents();
     if (frame == resize.frame) {
       glfwSetWindowSize(v.window, int(resize.size.width), int(resize.size.height));
@@ -468,6 +470,11 @@ void runLoop(const Context& ctx, Viewer& v, RenderOptions& o, PreparedScene& pre
     last = now;
   }
   destroyBuffer(ctx, shot.pixels);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("closed after %d frames, %.1f frames/s; GPU time per pass of the last finished frame:", frame,
+              seconds > 0.0 ? frame / seconds : 0.0);
+  for (const auto& [name, ms] : v.info.passMs) std::printf(" %s %.2f ms,", name.c_str(), ms);
+  std::printf(" on %s, %s\n", ctx.deviceName.c_str(), v.info.presentMode.c_str());
 }
 
 } // namespace
@@ -526,6 +533,8 @@ void runWindow(RenderOptions o, const WindowOptions& wo) {
     if (!fitSwapchain(ctx, v)) throw std::runtime_error("--window: the window opened without an area");
     createNormalMapPass(ctx, v.normalPass);
     createSceneSide(ctx, v, prepared);
+    // The first mode must work (--no-tessellation with displacement ...); later ones fall back.
+    for (const View& view : viewsForMode(o.mode, v.swapchain.extent, relief)) checkModeSupported(ctx, v.scene, view.mode);
     createSlots(ctx, v);
     if (v.ui) createOverlay(ctx, v.overlay, v.window, v.swapchain);
     runLoop(ctx, v, o, prepared, wo);
