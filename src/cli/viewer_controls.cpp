@@ -122,7 +122,7 @@ void drawPanel(ViewerState& s, const PanelInfo& info) {
 
 void drawViewLabels(const std::vector<View>& views) {
   if (views.size() < 2) return;
-  ImDrawList* draw = ImGui::GetForegroundDrawList();
+  ImDrawList* draw = ImGui::GetBackgroundDrawList(); // under the panel, over the scene
   const auto labels = viewLabels(views);
   for (size_t i = 0; i < views.size(); ++i) {
     const VkRect2D& r = views[i].rect;
