@@ -137,6 +137,22 @@ struct TextureKey {
   auto operator<=>(const TextureKey&) const = default;
 };
 
+// The normal map of heights `img` at `strength` into `dst` (RGBA8, row 0 at the top), by the
+// compute pass; returns its GPU time.
+double normalsFromHeights(const Context& ctx, NormalMapPass& pass, const SceneImage& img, float strength, uint8_t* dst) {
+  HeightField field{img.width, img.height, 32, img.grey};
+  NormalMapSettings settings;
+  settings.strength = strength;
+  settings.filter = GradientFilter::Central4; // float heights: the most accurate kernel
+  settings.wrap = Wrap::Repeat;               // relief textures tile
+  NormalMapStats stats = computeNormalMapGpu(ctx, pass, field, settings, Encoding::Unorm8,
+                                             [&](int row0, int row1, const void* texels) {
+                                               std::memcpy(dst + size_t(row0) * size_t(img.width) * 4, texels,
+                                                           size_t(row1 - row0) * size_t(img.width) * 4);
+                                             });
+  return stats.kernelMs;
+}
+
 // Default textures: white (base colour, metal-roughness, occlusion, emissive multiply their
 // factors by 1), the flat normal (SPEC.md §1: exactly (128, 128, 255)) and h = 1 (no relief).
 enum DefaultTexture { kWhite, kFlatNormal, kFlatHeight, kDefaultCount };
@@ -231,20 +247,11 @@ void fillScene(const Context& ctx, SceneGpu& gpu, const Scene& scene, float heig
   // The normal map the compute pass makes from heights, with the relief depth's strength.
   auto normalFromHeight = [&](int imageIndex, float worldUnitsPerUv, double& kernelMs) -> int {
     const SceneImage& img = scene.images.at(size_t(imageIndex));
-    HeightField field{img.width, img.height, 32, img.grey};
-    NormalMapSettings settings;
-    settings.strength = strengthFromDepth(heightScale, img.width, worldUnitsPerUv);
-    settings.filter = GradientFilter::Central4; // float heights: the most accurate kernel
-    settings.wrap = Wrap::Repeat;               // relief textures tile
-    gpu.normalStrength = settings.strength;
+    gpu.normalStrength = strengthFromDepth(heightScale, img.width, worldUnitsPerUv);
     auto* dst = static_cast<uint8_t*>(newTexture(uint32_t(img.width), uint32_t(img.height), VK_FORMAT_R8G8B8A8_UNORM,
                                                  size_t(img.width) * size_t(img.height) * 4));
-    NormalMapStats stats = computeNormalMapGpu(ctx, normalPass, field, settings, Encoding::Unorm8,
-                                               [&](int row0, int row1, const void* texels) {
-                                                 std::memcpy(dst + size_t(row0) * size_t(img.width) * 4, texels,
-                                                             size_t(row1 - row0) * size_t(img.width) * 4);
-                                               });
-    kernelMs += stats.kernelMs;
+    kernelMs += normalsFromHeights(ctx, normalPass, img, gpu.normalStrength, dst);
+    gpu.heightNormals.push_back({int(gpu.textures.size() - 1), imageIndex, worldUnitsPerUv});
     return int(gpu.textures.size() - 1);
   };
 
@@ -421,6 +428,37 @@ void createSceneGpu(const Context& ctx, SceneGpu& gpu, const Scene& scene, Envir
   }
 }
 
+void remakeNormalMaps(const Context& ctx, SceneGpu& gpu, const Scene& scene, float heightScale, NormalMapPass& normalPass) {
+  if (gpu.heightNormals.empty()) return;
+  SceneStaging stage{ctx};
+  double kernelMs = 0.0;
+  uint32_t levels = 0;
+  for (const SceneGpu::HeightNormals& made : gpu.heightNormals) {
+    const SceneImage& img = scene.images.at(size_t(made.image));
+    gpu.normalStrength = strengthFromDepth(heightScale, img.width, made.worldPerUv);
+    Buffer& b = stage.add(size_t(img.width) * size_t(img.height) * 4);
+    kernelMs += normalsFromHeights(ctx, normalPass, img, gpu.normalStrength, static_cast<uint8_t*>(b.mapped));
+    flushBuffer(ctx, b);
+    levels += gpu.textures[size_t(made.texture)].mipLevels - 1;
+  }
+  createMipGenerator(ctx, stage.mips, levels);
+  VkCommandBuffer cmd = beginOneShot(ctx);
+  for (size_t i = 0; i < gpu.heightNormals.size(); ++i) {
+    const Image& texture = gpu.textures[size_t(gpu.heightNormals[i].texture)];
+    // Earlier frames sampled every level: the new texels are written after those reads.
+    imageBarrier(cmd, texture.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                 VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, textureReaders(ctx), VK_ACCESS_2_NONE,
+                 VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT);
+    VkBufferImageCopy region{};
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.imageExtent = {texture.width, texture.height, 1};
+    vkCmdCopyBufferToImage(cmd, stage.buffers[i].buffer, texture.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+    recordMips(cmd, ctx, stage.mips, texture, textureReaders(ctx));
+  }
+  submitAndWait(ctx, cmd);
+  gpu.normalMapMs = kernelMs;
+}
+
 void destroySceneGpu(const Context& ctx, SceneGpu& gpu) {
   for (auto& m : gpu.meshes) {
     destroyBuffer(ctx, m.vertices);
@@ -486,7 +524,7 @@ VkPipeline createScenePipeline(const Context& ctx, const Renderer& r, const Scen
   viewport.viewportCount = 1;
   viewport.scissorCount = 1;
   VkPipelineRasterizationStateCreateInfo raster{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
-  raster.polygonMode = VK_POLYGON_MODE_FILL;
+  raster.polygonMode = key.wireframe ? VK_POLYGON_MODE_LINE : VK_POLYGON_MODE_FILL;
   raster.lineWidth = 1.0f;
   raster.cullMode = key.doubleSided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT;
   // Meshes are counter-clockwise seen from outside (glTF). The projection's y flip and Vulkan's
@@ -542,7 +580,9 @@ VkPipeline createScenePipeline(const Context& ctx, const Renderer& r, const Scen
 
 } // namespace
 
-void createRenderer(const Context& ctx, Renderer& r, const SceneGpu& scene, VkFormat colorFormat, VkFormat depthFormat) {
+void createRenderer(const Context& ctx, Renderer& r, const SceneGpu& scene, VkFormat colorFormat, VkFormat depthFormat,
+                    bool wireframe) {
+  if (wireframe && !ctx.fillModeNonSolid) throw std::logic_error("createRenderer: wireframe needs fillModeNonSolid");
   r.colorFormat = colorFormat;
   r.depthFormat = depthFormat;
   const VkShaderStageFlags stages = sceneStages(ctx);
@@ -556,37 +596,39 @@ void createRenderer(const Context& ctx, Renderer& r, const SceneGpu& scene, VkFo
   VkDescriptorSetLayout sets[2] = {r.frameLayout, scene.materialLayout};
   r.layout = createPipelineLayout(ctx, sets, 2, {stages, 0, sizeof(shader::DrawConstants)});
 
-  VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1}, {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 3}};
+  VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, kFramesInFlight},
+                                   {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 3 * kFramesInFlight}};
   VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-  poolInfo.maxSets = 1;
+  poolInfo.maxSets = kFramesInFlight;
   poolInfo.poolSizeCount = 2;
   poolInfo.pPoolSizes = sizes;
   VK_CHECK(vkCreateDescriptorPool(ctx.device, &poolInfo, nullptr, &r.pool));
-  VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-  alloc.descriptorPool = r.pool;
-  alloc.descriptorSetCount = 1;
-  alloc.pSetLayouts = &r.frameLayout;
-  VK_CHECK(vkAllocateDescriptorSets(ctx.device, &alloc, &r.frameSet));
-
-  createBuffer(ctx, r.uniforms, sizeof(shader::FrameUniforms), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryUse::Upload);
   const EnvironmentGpu& env = scene.environment;
-  VkDescriptorBufferInfo ubo{r.uniforms.buffer, 0, VK_WHOLE_SIZE};
   VkDescriptorImageInfo images[3] = {
       {env.equirect, env.specular.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
       {env.equirect, env.irradiance.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
       {env.lut, env.brdfLut.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
   };
-  VkWriteDescriptorSet writes[4]{};
-  for (int i = 0; i < 4; ++i) {
-    writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-    writes[i].dstSet = r.frameSet;
-    writes[i].dstBinding = bindings[i].binding;
-    writes[i].descriptorCount = 1;
-    writes[i].descriptorType = bindings[i].descriptorType;
-    if (i == 0) writes[i].pBufferInfo = &ubo;
-    else writes[i].pImageInfo = &images[i - 1];
+  for (uint32_t slot = 0; slot < kFramesInFlight; ++slot) {
+    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    alloc.descriptorPool = r.pool;
+    alloc.descriptorSetCount = 1;
+    alloc.pSetLayouts = &r.frameLayout;
+    VK_CHECK(vkAllocateDescriptorSets(ctx.device, &alloc, &r.frameSets[slot]));
+    createBuffer(ctx, r.uniforms[slot], sizeof(shader::FrameUniforms), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryUse::Upload);
+    VkDescriptorBufferInfo ubo{r.uniforms[slot].buffer, 0, VK_WHOLE_SIZE};
+    VkWriteDescriptorSet writes[4]{};
+    for (int i = 0; i < 4; ++i) {
+      writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+      writes[i].dstSet = r.frameSets[slot];
+      writes[i].dstBinding = bindings[i].binding;
+      writes[i].descriptorCount = 1;
+      writes[i].descriptorType = bindings[i].descriptorType;
+      if (i == 0) writes[i].pBufferInfo = &ubo;
+      else writes[i].pImageInfo = &images[i - 1];
+    }
+    vkUpdateDescriptorSets(ctx.device, 4, writes, 0, nullptr);
   }
-  vkUpdateDescriptorSets(ctx.device, 4, writes, 0, nullptr);
 
   // Every pipeline once per run, up front: never while recording a frame. Blended pipelines only
   // where the target format can blend (debug targets draw blended materials opaque).
@@ -606,10 +648,12 @@ void createRenderer(const Context& ctx, Renderer& r, const SceneGpu& scene, VkFo
     }
     for (int m = 0; m < kRenderModeCount; ++m) {
       if (RenderMode(m) == RenderMode::Displacement && !ctx.tessellation) continue;
-      for (auto [doubleSided, mirrored, blended] : states) {
-        Renderer::PipelineKey key{RenderMode(m), doubleSided, mirrored, blended};
-        r.pipelines[key] = createScenePipeline(ctx, r, shaders, key);
-      }
+      for (auto [doubleSided, mirrored, blended] : states)
+        for (bool lines : {false, true}) {
+          if (lines && !wireframe) continue;
+          Renderer::PipelineKey key{RenderMode(m), doubleSided, mirrored, blended, lines};
+          r.pipelines[key] = createScenePipeline(ctx, r, shaders, key);
+        }
     }
   } catch (...) {
     for (VkShaderModule m : {shaders.vert, shaders.frag, shaders.tesc, shaders.tese}) vkDestroyShaderModule(ctx.device, m, nullptr);
@@ -620,7 +664,7 @@ void createRenderer(const Context& ctx, Renderer& r, const SceneGpu& scene, VkFo
 
 void destroyRenderer(const Context& ctx, Renderer& r) {
   for (auto& [key, p] : r.pipelines) vkDestroyPipeline(ctx.device, p, nullptr);
-  destroyBuffer(ctx, r.uniforms);
+  for (Buffer& b : r.uniforms) destroyBuffer(ctx, b);
   vkDestroyDescriptorPool(ctx.device, r.pool, nullptr);
   vkDestroyPipelineLayout(ctx.device, r.layout, nullptr);
   vkDestroyDescriptorSetLayout(ctx.device, r.frameLayout, nullptr);
@@ -638,8 +682,9 @@ void checkModeSupported(const Context& ctx, const SceneGpu& scene, RenderMode mo
 
 void recordViews(VkCommandBuffer cmd, const Context& ctx, Renderer& r, const SceneGpu& scene,
                  const std::vector<View>& views, const RenderSettings& settings, VkImage colorImage, VkImageView color,
-                 VkImage depthImage, VkImageView depth, GpuTimer& timer) {
+                 VkImage depthImage, VkImageView depth, GpuTimer& timer, uint32_t slot) {
   if (views.empty()) return;
+  if (slot >= kFramesInFlight) throw std::logic_error("recordViews: no such frame slot");
   // One uniform block serves every view: they share the camera, and their sizes differ by at
   // most a pixel (compare's odd-sized halves).
   const float maxLevel = settings.tessLevel > 0.0f
@@ -648,8 +693,8 @@ void recordViews(VkCommandBuffer cmd, const Context& ctx, Renderer& r, const Sce
   RenderSettings clamped = settings;
   if (clamped.tessLevel > 0.0f) clamped.tessLevel = maxLevel;
   auto uniforms = frameUniforms(clamped, views[0].rect.extent, maxLevel);
-  std::memcpy(r.uniforms.mapped, &uniforms, sizeof(uniforms));
-  flushBuffer(ctx, r.uniforms);
+  std::memcpy(r.uniforms[slot].mapped, &uniforms, sizeof(uniforms));
+  flushBuffer(ctx, r.uniforms[slot]);
 
   // Draw order: opaque and alpha-tested meshes, then blended ones back to front by their centres.
   std::vector<size_t> opaque, blended;
@@ -700,7 +745,7 @@ void recordViews(VkCommandBuffer cmd, const Context& ctx, Renderer& r, const Sce
     rendering.pColorAttachments = &colorAttachment;
     rendering.pDepthAttachment = &depthAttachment;
     vkCmdBeginRendering(cmd, &rendering);
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.layout, 0, 1, &r.frameSet, 0, nullptr);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.layout, 0, 1, &r.frameSets[slot], 0, nullptr);
     VkViewport vp{float(view.rect.offset.x), float(view.rect.offset.y), float(view.rect.extent.width),
                   float(view.rect.extent.height), 0.0f, 1.0f};
     vkCmdSetViewport(cmd, 0, 1, &vp);
@@ -715,7 +760,7 @@ void recordViews(VkCommandBuffer cmd, const Context& ctx, Renderer& r, const Sce
         const GpuMaterial& material = scene.materials[size_t(mesh.material)];
         const glm::mat3 m3(mesh.model);
         const float det = glm::determinant(m3);
-        Renderer::PipelineKey key{view.mode, material.doubleSided, det < 0.0f, list == &blended};
+        Renderer::PipelineKey key{view.mode, material.doubleSided, det < 0.0f, list == &blended, settings.wireframe};
         auto it = r.pipelines.find(key);
         if (it == r.pipelines.end()) {
           key.blended = false; // a target that cannot blend draws blended materials opaque
