@@ -30,6 +30,8 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 find_package(CLI11 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(TinyGLTF REQUIRED)
+# JSON for rewriting glTF files (src/core/gltf_tangents.cpp) and comparing them in the tests.
+find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 find_program(SPIRV_VAL spirv-val)
@@ -40,7 +42,8 @@ include(cmake/Shaders.cmake)
 file(GLOB CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
 add_library(vkdemo_core STATIC ${CORE_SOURCES})
 target_include_directories(vkdemo_core PUBLIC src shaders)
-target_link_libraries(vkdemo_core PUBLIC glm::glm PkgConfig::OIIO TBB::tbb Threads::Threads TinyGLTF::TinyGLTF)
+target_link_libraries(vkdemo_core PUBLIC glm::glm PkgConfig::OIIO TBB::tbb Threads::Threads TinyGLTF::TinyGLTF
+                      nlohmann_json::nlohmann_json)
 target_compile_definitions(vkdemo_core PUBLIC GLM_FORCE_RADIANS GLM_FORCE_DEPTH_ZERO_TO_ONE)
 
 # --- shaders: name.stage.glsl -> SPIR-V in the build tree, embedded in the binary

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Every Debian 12 package vkdemo's build and tests need (run as root, or with sudo).
+# Every Debian 12 package vkdemo's build and tests need (run as root, or with sudo), and the
+# Khronos glTF-Validator (npm) the tests run on the files `vkdemo tangents` writes.
 # clang, libclang-rt-14-dev (ASan, UBSan, libFuzzer) and llvm-14 (llvm-symbolizer, for readable
 # reports) are for CI's sanitizer build and fuzzers.
 set -euo pipefail
@@ -8,6 +9,16 @@ apt-get update
 apt-get install -y --no-install-recommends \
   ca-certificates cmake g++ make pkg-config \
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslang-tools spirv-tools \
-  libglm-dev libopenimageio-dev libcli11-dev libtbb-dev libgtest-dev libtinygltf-dev \
+  libglm-dev libopenimageio-dev libcli11-dev libtbb-dev libgtest-dev libtinygltf-dev nlohmann-json3-dev \
   fonts-dejavu-core \
   clang libclang-rt-14-dev llvm-14
+
+# Node and npm for the validator: Debian's, unless some node is already installed (Debian's
+# nodejs conflicts with one installed from elsewhere, e.g. in /usr/local).
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+  apt-get install -y --no-install-recommends nodejs npm
+fi
+# The validator at the version tools/package-lock.json pins, into tools/node_modules (git-ignored),
+# not system-wide. CMake finds tools/validate-gltf.js; the tests fail without it.
+cd "$(dirname "$0")/../tools"
+npm ci --no-audit --no-fund

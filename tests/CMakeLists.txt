@@ -1,5 +1,5 @@
 find_package(GTest REQUIRED)
-find_package(TinyGLTF REQUIRED) # test fixtures are read with it (tests/gltf_fixture.cpp)
+find_package(TinyGLTF REQUIRED) # tests build and inspect glTF files with it
 include(GoogleTest)
 
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
@@ -16,7 +16,15 @@ if(VKDEMO_SANITIZE)
   add_library(vkdemo_keep_loaded SHARED ${CMAKE_SOURCE_DIR}/tests/sanitizers/keep_loaded.cpp)
   set_target_properties(vkdemo_keep_loaded PROPERTIES COMPILE_OPTIONS "" LINK_OPTIONS "")
 endif()
+# The Khronos glTF-Validator (tools/validate-gltf.js, installed by scripts/install-deps.sh). The
+# tests that validate fail, with a message saying what to install, where node or it is missing.
+find_program(NODE_EXECUTABLE node)
+if(NOT NODE_EXECUTABLE)
+  message(WARNING "node not found: the tests that run the glTF-Validator will fail (run scripts/install-deps.sh)")
+endif()
 target_compile_definitions(vkdemo_tests PRIVATE
+  VKDEMO_NODE="${NODE_EXECUTABLE}"
+  VKDEMO_GLTF_VALIDATOR="${CMAKE_SOURCE_DIR}/tools/validate-gltf.js"
   VKDEMO_BINARY="$<TARGET_FILE:vkdemo>"
   VKDEMO_FAULT_SHIM="$<TARGET_FILE:vkdemo_fault_shim>"
   VKDEMO_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

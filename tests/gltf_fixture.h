@@ -1,6 +1,5 @@
-// A small glTF reader for test fixtures: the float POSITION, NORMAL, TEXCOORD_0 and TANGENT of
-// every triangle primitive, one Mesh per primitive. Only what the tangent tests need; the
-// program's own glTF loader replaces it when it lands.
+// Test fixtures read through the program's own glTF loader (core/gltf_loader.h): one Mesh per
+// triangle primitive, with what the file itself gave.
 #pragma once
 
 #include <string>
@@ -11,11 +10,11 @@
 namespace vkdemo::test {
 
 struct FixturePrimitive {
-  Mesh mesh; // vertex.tangent = the file's TANGENT, or 0 without one
+  Mesh mesh; // vertex.tangent = the file's TANGENT (w = ±1), or 0 without one
   bool hasTexcoords = false, hasTangents = false;
 };
 
-// Throws std::runtime_error naming the file and what is wrong.
+// Throws InputError naming the file and what is wrong.
 std::vector<FixturePrimitive> loadFixturePrimitives(const std::string& path);
 
 } // namespace vkdemo::test

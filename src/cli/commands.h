@@ -12,6 +12,7 @@ Runner addNormalsCommand(CLI::App& app);
 Runner addHeightsCommand(CLI::App& app);
 Runner addDevicesCommand(CLI::App& app);
 Runner addMaterialCommand(CLI::App& app);
+Runner addTangentsCommand(CLI::App& app);
 Runner addBenchCommand(CLI::App& app);
 Runner addBenchRenderCommand(CLI::App& bench); // `bench render`, registered by addBenchCommand
 Runner addBenchLoadCommand(CLI::App& bench);    // `bench load`, likewise

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
       vkdemo::addHeightsCommand(app),
       vkdemo::addDevicesCommand(app),
       vkdemo::addMaterialCommand(app),
+      vkdemo::addTangentsCommand(app),
       vkdemo::addBenchCommand(app),
   };
   try {

@@ -1,5 +1,6 @@
 #include "core/gltf_loader.h"
 
+#include "core/gltf_access.h"
 #include "core/image_io.h"
 #include "core/tangents.h"
 
@@ -35,165 +36,16 @@ double msSince(Clock::time_point t) { return std::chrono::duration<double, std::
 // Extensions whose meaning vkdemo implements; any other in extensionsRequired is refused.
 const std::set<std::string> kSupportedExtensions = {"KHR_materials_emissive_strength", "KHR_mesh_quantization"};
 
-struct Loader {
-  const std::string& file;
-  const tinygltf::Model& model;
+struct Loader : GltfAccess {
   GltfLoadReport& report;
   TangentMethod tangentMethod;
   bool warnedNoTexcoords = false;
 
-  [[noreturn]] void fail(const std::string& what) const { throw InputError(file + ": " + what); }
   void warn(const std::string& what) const { report.warnings.push_back(file + ": " + what); }
 
-  // ---- accessors ------------------------------------------------------------------
-  static int componentSize(int type) {
-    switch (type) {
-    case TINYGLTF_COMPONENT_TYPE_BYTE:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
-    case TINYGLTF_COMPONENT_TYPE_SHORT:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
-    default: return 0;
-    }
-  }
-
-  // One component as a float: normalized integers map to [0, 1] or [−1, 1] (glTF §3.11).
-  static double component(const uint8_t* p, int type, bool normalized) {
-    switch (type) {
-    case TINYGLTF_COMPONENT_TYPE_BYTE: {
-      int8_t v;
-      std::memcpy(&v, p, 1);
-      return normalized ? std::max(v / 127.0, -1.0) : v;
-    }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? p[0] / 255.0 : p[0];
-    case TINYGLTF_COMPONENT_TYPE_SHORT: {
-      int16_t v;
-      std::memcpy(&v, p, 2);
-      return normalized ? std::max(v / 32767.0, -1.0) : v;
-    }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-      uint16_t v;
-      std::memcpy(&v, p, 2);
-      return normalized ? v / 65535.0 : v;
-    }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
-      uint32_t v;
-      std::memcpy(&v, p, 4);
-      return v;
-    }
-    default: {
-      float v;
-      std::memcpy(&v, p, 4);
-      return v;
-    }
-    }
-  }
-
-  // The bytes of `count` elements of `elemSize` bytes with `stride`, starting `offset` into
-  // buffer view `viewIndex`, all checked against the view and its buffer.
-  const uint8_t* viewData(int viewIndex, size_t offset, size_t count, size_t elemSize, size_t& stride,
-                          const std::string& what) const {
-    if (viewIndex < 0 || size_t(viewIndex) >= model.bufferViews.size())
-      fail(what + ": buffer view " + std::to_string(viewIndex) + " does not exist");
-    const tinygltf::BufferView& view = model.bufferViews[size_t(viewIndex)];
-    if (view.buffer < 0 || size_t(view.buffer) >= model.buffers.size())
-      fail(what + ": buffer " + std::to_string(view.buffer) + " does not exist");
-    const auto& data = model.buffers[size_t(view.buffer)].data;
-    const uint64_t viewEnd = uint64_t(view.byteOffset) + uint64_t(view.byteLength);
-    if (viewEnd > data.size())
-      fail(what + ": buffer view " + std::to_string(viewIndex) + " (bytes " + std::to_string(view.byteOffset) + " to " +
-           std::to_string(viewEnd) + ") runs past the end of buffer " + std::to_string(view.buffer) + " (" +
-           std::to_string(data.size()) + " bytes)");
-    stride = view.byteStride ? size_t(view.byteStride) : elemSize;
-    if (stride < elemSize) fail(what + ": byteStride " + std::to_string(stride) + " is smaller than an element");
-    const uint64_t need = uint64_t(offset) + (count ? uint64_t(stride) * (count - 1) + elemSize : 0);
-    if (need > view.byteLength)
-      fail(what + ": needs " + std::to_string(need) + " bytes of buffer view " + std::to_string(viewIndex) +
-           ", which has " + std::to_string(view.byteLength));
-    return data.data() + view.byteOffset + offset;
-  }
-
-  // Accessor `index` as `components` doubles per element (sparse substitution applied).
-  // Any component type is accepted and converted: the core spec's normalized texcoords and
-  // KHR_mesh_quantization's integer attributes alike.
-  template <typename T = float> std::vector<T> read(int index, int components, const std::string& what) const {
-    if (index < 0 || size_t(index) >= model.accessors.size())
-      fail(what + ": accessor " + std::to_string(index) + " does not exist");
-    const tinygltf::Accessor& a = model.accessors[size_t(index)];
-    const std::string name = what + " (accessor " + std::to_string(index) + ")";
-    const int n = tinygltf::GetNumComponentsInType(uint32_t(a.type));
-    if (n != components)
-      fail(name + ": has " + std::to_string(n) + " components per element, expected " + std::to_string(components));
-    const int csize = componentSize(a.componentType);
-    if (csize == 0) fail(name + ": unknown component type " + std::to_string(a.componentType));
-    if (uint64_t(a.count) > (uint64_t(1) << 28)) fail(name + ": count " + std::to_string(a.count) + " is out of range");
-    const size_t count = size_t(a.count), elemSize = size_t(csize) * size_t(n);
-    std::vector<T> out(count * size_t(n), T(0));
-    if (a.bufferView >= 0) {
-      size_t stride = 0;
-      const uint8_t* base = viewData(a.bufferView, a.byteOffset, count, elemSize, stride, name);
-      constexpr int native = std::is_same_v<T, float> ? TINYGLTF_COMPONENT_TYPE_FLOAT : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-      if (count > 0 && a.componentType == native && stride == elemSize) {
-        std::memcpy(out.data(), base, count * elemSize); // the common case: tightly packed, no conversion
-      } else {
-        for (size_t i = 0; i < count; ++i)
-          for (int c = 0; c < n; ++c)
-            out[i * size_t(n) + size_t(c)] = T(component(base + i * stride + size_t(c * csize), a.componentType, a.normalized));
-      }
-    }
-    if (a.sparse.isSparse) {
-      const auto& sp = a.sparse;
-      if (sp.count <= 0 || size_t(sp.count) > a.count) fail(name + ": sparse count " + std::to_string(sp.count) + " is out of range");
-      const int isize = componentSize(sp.indices.componentType);
-      if (isize == 0 || sp.indices.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT)
-        fail(name + ": sparse indices have an invalid component type");
-      size_t istride = 0, vstride = 0;
-      const uint8_t* idx = viewData(sp.indices.bufferView, size_t(sp.indices.byteOffset), size_t(sp.count), size_t(isize), istride,
-                                    name + " sparse indices");
-      const uint8_t* val = viewData(sp.values.bufferView, size_t(sp.values.byteOffset), size_t(sp.count), elemSize, vstride,
-                                    name + " sparse values");
-      for (size_t i = 0; i < size_t(sp.count); ++i) {
-        const double target = component(idx + i * size_t(isize), sp.indices.componentType, false);
-        if (target >= double(count)) fail(name + ": sparse index " + std::to_string(size_t(target)) + " is past its count");
-        for (int c = 0; c < n; ++c)
-          out[size_t(target) * size_t(n) + size_t(c)] = T(component(val + i * elemSize + size_t(c * csize), a.componentType, a.normalized));
-      }
-    }
-    if constexpr (std::is_same_v<T, float>)
-      for (size_t i = 0; i < out.size(); ++i)
-        if (!std::isfinite(out[i])) fail(name + ": element " + std::to_string(i / size_t(n)) + " is not a finite number");
-    return out;
-  }
-
-  std::vector<uint32_t> readIndices(int index, const std::string& what) const {
-    const tinygltf::Accessor& a = model.accessors.at(size_t(index)); // range checked by read()
-    if (a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
-        a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
-      fail(what + ": indices must be unsigned 8, 16 or 32-bit integers");
-    return read<uint32_t>(index, 1, what);
-  }
-
-  // ---- meshes -------------------------------------------------------------------------
-  // Triangle list from a primitive's (or the implicit 0..n−1) index stream, strips and fans converted.
-  static std::vector<uint32_t> triangleList(const std::vector<uint32_t>& in, int mode) {
-    std::vector<uint32_t> out;
-    if (mode == TINYGLTF_MODE_TRIANGLES) {
-      out.assign(in.begin(), in.begin() + std::ptrdiff_t(in.size() / 3 * 3));
-    } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
-      for (size_t i = 0; i + 2 < in.size(); ++i) {
-        // Every other triangle of a strip has its first two corners swapped to keep the winding.
-        if (i % 2 == 0) out.insert(out.end(), {in[i], in[i + 1], in[i + 2]});
-        else out.insert(out.end(), {in[i + 1], in[i], in[i + 2]});
-      }
-    } else if (mode == TINYGLTF_MODE_TRIANGLE_FAN) {
-      for (size_t i = 1; i + 1 < in.size(); ++i) out.insert(out.end(), {in[i], in[i + 1], in[0]});
-    }
-    return out;
-  }
-
   // One glTF primitive as a Mesh; false when it has no triangles to draw (points, lines).
-  bool primitive(const tinygltf::Primitive& p, const std::string& what, Mesh& mesh, int normalTexCoord) {
+  bool primitive(const tinygltf::Primitive& p, const std::string& what, Mesh& mesh, int normalTexCoord,
+                 GltfFileAttributes& had) {
     auto pos = p.attributes.find("POSITION");
     if (pos == p.attributes.end()) fail(what + ": has no POSITION");
     std::vector<float> positions = read(pos->second, 3, what + " POSITION");
@@ -254,6 +106,7 @@ struct Loader {
       float len = glm::length(v.normal);
       v.normal = len > 0.0f ? v.normal / len : glm::vec3(0.0f);
     }
+    had = {hasNormals, hasTexcoords, hasTangents};
     if (hasTangents) {
       ++report.primitivesWithTangents;
     } else {
@@ -433,7 +286,7 @@ std::string decodeImage(const std::vector<unsigned char>& bytes, SceneImage& out
 
 Scene build(const std::string& file, const tinygltf::Model& model, ImageSink& sink, GltfLoadReport& report,
             TangentMethod tangents) {
-  Loader L{file, model, report, tangents};
+  Loader L{{file, model}, report, tangents};
   for (const std::string& ext : model.extensionsRequired)
     if (!kSupportedExtensions.count(ext)) L.fail("requires the extension " + ext + ", which vkdemo does not implement");
   for (const std::string& ext : model.extensionsUsed)
@@ -521,7 +374,9 @@ Scene build(const std::string& file, const tinygltf::Model& model, ImageSink& si
         object.name = what;
         object.model = world;
         object.material = material;
-        if (!L.primitive(prim, what, object.mesh, scene.materials[size_t(material)].normal.texCoord)) continue;
+        GltfFileAttributes had;
+        if (!L.primitive(prim, what, object.mesh, scene.materials[size_t(material)].normal.texCoord, had)) continue;
+        report.fileAttributes.push_back(had);
         report.triangles += object.mesh.indices.size() / 3;
         scene.objects.push_back(std::move(object));
       }
@@ -541,12 +396,10 @@ Scene build(const std::string& file, const tinygltf::Model& model, ImageSink& si
   return scene;
 }
 
-Scene loadWith(const std::string& name, GltfLoadReport* reportOut, bool allowExternalFiles, TangentMethod tangents,
-               const std::function<bool(tinygltf::TinyGLTF&, tinygltf::Model&, std::string&, std::string&)>& parse) {
-  GltfLoadReport local;
-  GltfLoadReport& report = reportOut ? *reportOut : local;
+void parseWith(const std::string& name, bool allowExternalFiles,
+               const std::function<bool(tinygltf::TinyGLTF&, tinygltf::Model&, std::string&, std::string&)>& parse,
+               tinygltf::Model& model, ImageSink& sink) {
   tinygltf::TinyGLTF gltf;
-  ImageSink sink;
   // Images are kept encoded, by index, and decoded once the materials say which are used.
   gltf.SetImageLoader(
       [](tinygltf::Image* image, const int index, std::string*, std::string*, int, int, const unsigned char* bytes,
@@ -597,9 +450,7 @@ Scene loadWith(const std::string& name, GltfLoadReport* reportOut, bool allowExt
   };
   fs.user_data = &files;
   gltf.SetFsCallbacks(fs);
-  tinygltf::Model model;
   std::string err, warn;
-  auto t0 = Clock::now();
   bool ok = parse(gltf, model, err, warn);
   if (!ok) {
     // tinygltf's messages can span lines; the first line says what is wrong.
@@ -609,9 +460,6 @@ Scene loadWith(const std::string& name, GltfLoadReport* reportOut, bool allowExt
     while (!first.empty() && (first.back() == ' ' || first.back() == '\r')) first.pop_back();
     throw InputError(name + ": " + first);
   }
-  report.parseMs = msSince(t0);
-  Scene scene = build(name, model, sink, report, tangents);
-  return scene;
 }
 
 bool isGlb(const std::vector<uint8_t>& bytes) { return bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0; }
@@ -641,30 +489,65 @@ void checkGlbContainer(const std::vector<uint8_t>& bytes, const std::string& nam
   if (bin + 8 + binLength > length) fail(".glb's BIN chunk runs past the end of the file");
 }
 
-} // namespace
-
-Scene loadGltf(const std::string& path, GltfLoadReport* report, TangentMethod tangents) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw InputError(path + ": no such file");
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": not a regular file");
-  std::ifstream f(path, std::ios::binary);
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  if (!f.good() && !f.eof()) throw InputError(path + ": cannot be read");
-  std::string base = std::filesystem::path(path).parent_path().string();
-  return loadGltfFromMemory(bytes, path, base.empty() ? "." : base, report, tangents);
-}
-
-Scene loadGltfFromMemory(const std::vector<uint8_t>& bytes, const std::string& name, const std::string& baseDir,
-                         GltfLoadReport* report, TangentMethod tangents) {
+// The container checked, then parsed (external files found relative to `baseDir`; none if empty).
+void parseBytes(const std::vector<uint8_t>& bytes, const std::string& name, const std::string& baseDir,
+                tinygltf::Model& model, ImageSink& sink) {
   if (bytes.empty()) throw InputError(name + ": is empty");
   const bool glb = isGlb(bytes);
   if (glb) checkGlbContainer(bytes, name);
   if (!glb && bytes[0] != '{' && bytes[0] != ' ' && bytes[0] != '\n' && bytes[0] != '\r' && bytes[0] != '\t' && bytes[0] != 0xEF)
     throw InputError(name + ": not a glTF file (neither JSON nor the binary .glb format)");
-  return loadWith(name, report, !baseDir.empty(), tangents, [&](tinygltf::TinyGLTF& g, tinygltf::Model& m, std::string& err, std::string& warn) {
+  parseWith(name, !baseDir.empty(), [&](tinygltf::TinyGLTF& g, tinygltf::Model& m, std::string& err, std::string& warn) {
     if (glb) return g.LoadBinaryFromMemory(&m, &err, &warn, bytes.data(), unsigned(bytes.size()), baseDir);
     return g.LoadASCIIFromString(&m, &err, &warn, reinterpret_cast<const char*>(bytes.data()), unsigned(bytes.size()), baseDir);
-  });
+  }, model, sink);
+}
+
+// The whole of a regular file, read in one call.
+std::vector<uint8_t> readFileBytes(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(path + ": no such file");
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": not a regular file");
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) throw InputError(path + ": cannot be read (" + ec.message() + ")");
+  if (size > (uintmax_t(1) << 31)) throw InputError(path + ": larger than 2 GiB, more than a .glb can hold");
+  std::ifstream f(path, std::ios::binary);
+  std::vector<uint8_t> bytes(static_cast<size_t>(size));
+  if (!f.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(size)) || f.gcount() != std::streamsize(size))
+    throw InputError(path + ": cannot be read");
+  return bytes;
+}
+
+std::string folderOf(const std::string& path) {
+  const std::string base = std::filesystem::path(path).parent_path().string();
+  return base.empty() ? "." : base;
+}
+
+} // namespace
+
+Scene loadGltf(const std::string& path, GltfLoadReport* report, TangentMethod tangents) {
+  return loadGltfFromMemory(readFileBytes(path), path, folderOf(path), report, tangents);
+}
+
+Scene loadGltfFromMemory(const std::vector<uint8_t>& bytes, const std::string& name, const std::string& baseDir,
+                         GltfLoadReport* reportOut, TangentMethod tangents) {
+  GltfLoadReport local;
+  GltfLoadReport& report = reportOut ? *reportOut : local;
+  tinygltf::Model model;
+  ImageSink sink;
+  auto t0 = Clock::now();
+  parseBytes(bytes, name, baseDir, model, sink);
+  report.parseMs = msSince(t0);
+  return build(name, model, sink, report, tangents);
+}
+
+ParsedGltf parseGltf(const std::string& path) {
+  ParsedGltf parsed;
+  ImageSink sink;
+  parseBytes(readFileBytes(path), path, folderOf(path), parsed.model, sink);
+  parsed.encodedImages = std::move(sink.encoded);
+  parsed.encodedImages.resize(parsed.model.images.size());
+  return parsed;
 }
 
 } // namespace vkdemo

@@ -6,11 +6,20 @@
 #include "core/scene.h"
 #include "core/tangents.h"
 
+#include <tiny_gltf.h>
+
 #include <cstdint>
 #include <string>
 #include <vector>
 
 namespace vkdemo {
+
+// Which attributes a primitive had in the file (tests compare the file's own TANGENT with ours).
+struct GltfFileAttributes {
+  bool normals = false;
+  bool texcoords = false; // those the normal texture reads (TEXCOORD_0 unless it names 1)
+  bool tangents = false;  // used as they are: false where flat normals replaced the file's vertices
+};
 
 struct GltfLoadReport {
   std::vector<std::string> warnings; // one line each, already naming what they are about
@@ -19,6 +28,7 @@ struct GltfLoadReport {
   size_t primitivesTangentsComputed = 0; // no TANGENT: computed (SPEC.md §4)
   size_t primitivesFlatNormals = 0;      // no NORMAL: flat normals
   size_t verticesSplitForTangents = 0;   // copies the tangent frames needed
+  std::vector<GltfFileAttributes> fileAttributes; // one per Scene object, in the same order
   double parseMs = 0, imagesMs = 0, meshesMs = 0, tangentsMs = 0;
 };
 
@@ -35,5 +45,15 @@ Scene loadGltf(const std::string& path, GltfLoadReport* report = nullptr,
 // resolved relative to `baseDir` (empty: none can be found).
 Scene loadGltfFromMemory(const std::vector<uint8_t>& bytes, const std::string& name, const std::string& baseDir,
                          GltfLoadReport* report = nullptr, TangentMethod tangents = TangentMethod::MikkTSpace);
+
+// The file as tinygltf holds it, for tools that rewrite it (vkdemo tangents), parsed with the
+// same container checks and file access as loadGltf. Images are not decoded: an image that came
+// from a URI (an external file or a data URI) has its file's bytes in encodedImages[i]; one in a
+// buffer view stays in its buffer (encodedImages[i] empty).
+struct ParsedGltf {
+  tinygltf::Model model;
+  std::vector<std::vector<unsigned char>> encodedImages;
+};
+ParsedGltf parseGltf(const std::string& path);
 
 } // namespace vkdemo
