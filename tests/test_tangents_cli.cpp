@@ -379,7 +379,7 @@ TEST(TangentsCli, SplitVerticesCarryEveryAttribute) {
   const std::string in = dir.path("crafted.glb");
   writeCraftedModel(in);
   expectValid(in);
-  for (const std::string out : {dir.path("out.glb"), dir.path("out.gltf")}) {
+  for (const std::string& out : {dir.path("out.glb"), dir.path("out.gltf")}) {
     SCOPED_TRACE(out);
     RunResult r = runVkdemo({"tangents", in, "-o", out});
     ASSERT_EQ(r.exitCode, 0) << r.err;

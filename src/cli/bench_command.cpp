@@ -338,11 +338,19 @@ void benchTangents(const BenchTangentsOptions& o) {
                 toString(method), median(ms), *std::min_element(ms.begin(), ms.end()), median(cpuMs),
                 report.verticesAdded, report.degenerateTriangles, report.zeroUvAreaTriangles);
   }
-  if (!o.blender) return;
   auto dir = std::filesystem::temp_directory_path() / ("vkdemo-bench-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
-  const double blender = blenderTangentsMs(o.segments, o.rings, dir);
+  // The whole `vkdemo tangents` on the same sphere as a .glb: parse, tangents, splits, write.
+  const std::string glb = (dir / "sphere.glb").string(), out = (dir / "sphere-tangents.glb").string();
+  writeSphere(glb, o.segments, o.rings);
+  std::vector<double> command;
+  for (int i = 0; i < std::min(o.reps, 5); ++i) command.push_back(timeCommand({"vkdemo", "tangents", glb, "-o", out}));
+  std::printf("  vkdemo tangents on it as a %.0f MB .glb: %.0f ms, the whole command (best %.0f; %.0f MB written)\n",
+              double(std::filesystem::file_size(glb)) / 1e6, median(command),
+              *std::min_element(command.begin(), command.end()), double(std::filesystem::file_size(out)) / 1e6);
+  const double blender = o.blender ? blenderTangentsMs(o.segments, o.rings, dir) : 0.0;
   std::filesystem::remove_all(dir);
+  if (!o.blender) return;
   if (blender >= 0)
     std::printf("  Blender 3.4 Mesh.calc_tangents() on the same sphere: %.1f ms\n", blender);
   else

@@ -32,6 +32,76 @@ struct BenchLoadOptions {
   DeviceOptions device;
 };
 
+void benchModel(const std::string& path, const BenchLoadOptions& o, Context& ctx, const std::string& outDir) {
+  std::vector<double> load, upload, env, frame, whole;
+  size_t triangles = 0;
+  GltfLoadReport last;
+  for (int run = 0; run < o.runs; ++run) {
+    auto t0 = Clock::now();
+    GltfLoadReport report;
+    Scene scene = loadGltf(path, &report);
+    load.push_back(msSince(t0));
+    triangles = report.triangles;
+    last = report;
+    RenderOptions ro;
+    ro.model = path;
+    ro.mode = "normal";
+    const Bounds b = sceneBounds(scene);
+    ro.settings.view.camera = {30.0f, 20.0f, 0.0f};
+    frameBounds(ro.settings.view, b.center(), b.radius(), 0.0f);
+    EnvironmentImage sky = makeSkyEnvironment();
+    FrameSetup setup;
+    auto t1 = Clock::now();
+    createFrameSetup(ctx, setup, scene, sky, 0.01f, 1280, 720);
+    upload.push_back(msSince(t1));
+    env.push_back(setup.scene.environment.uploadMs + setup.scene.environment.prefilterMs);
+    auto t2 = Clock::now();
+    renderFrame(ctx, setup, {View{RenderMode::Normal, {{0, 0}, {1280, 720}}}}, ro.settings);
+    frame.push_back(msSince(t2));
+    destroyFrameSetup(ctx, setup);
+    whole.push_back(timeCommand({"vkdemo", "--model", path, "--mode", "normal", "-o", outDir + "/bench-load.png"}));
+  }
+  std::printf("%-34s %9zu %8.0f %8.0f %8.0f %8.0f %9.0f %9.0f %10.0f\n", std::filesystem::path(path).filename().c_str(),
+              triangles, median(load), last.imagesMs, last.tangentsMs, median(upload), median(env), median(frame),
+              median(whole));
+}
+
+void benchLoad(const BenchLoadOptions& o) {
+  GpuSession session(o.device);
+  Context& ctx = session.ctx();
+  const std::string dir = (std::filesystem::temp_directory_path() / ("vkdemo-bench-load-" + std::to_string(getpid()))).string();
+  std::filesystem::create_directories(dir);
+  std::vector<std::string> models;
+  if (!o.model.empty()) {
+    models.push_back(o.model);
+  } else {
+    const char* root = std::getenv("VKDEMO_ASSETS");
+    std::string avocado = std::string(root ? root : "assets") + "/gltf/Avocado/Avocado.gltf";
+    if (std::filesystem::exists(avocado)) models.push_back(avocado);
+    else std::printf("(Avocado not found at %s: run from the source folder or set VKDEMO_ASSETS)\n", avocado.c_str());
+    const std::string sphere = dir + "/sphere.glb";
+    auto t0 = Clock::now();
+    writeSphere(sphere, o.segments, o.rings);
+    std::printf("wrote %s (%.0f MB) in %.0f ms\n", sphere.c_str(), double(std::filesystem::file_size(sphere)) / 1e6, msSince(t0));
+    models.push_back(sphere);
+  }
+  std::printf("device: %s; median of %d runs; 1280x720, mode normal\n\n", ctx.deviceName.c_str(), o.runs);
+  std::printf("%-34s %9s %8s %8s %8s %8s %9s %9s %10s\n", "model", "triangles", "load ms", "images", "tangents", "setup",
+              "env GPU", "frame ms", "command ms");
+  try {
+    for (const std::string& m : models) benchModel(m, o, ctx, dir);
+  } catch (...) {
+    std::filesystem::remove_all(dir);
+    throw;
+  }
+  std::filesystem::remove_all(dir);
+  std::printf("\nload: parse + images + meshes + tangents; setup: GPU uploads, mips, environment, pipelines (wall); "
+              "command: the whole `vkdemo --model M --mode normal` from fork to exit (goal for 1M triangles: <= 2000 ms)\n");
+  session.finish();
+}
+
+} // namespace
+
 // A UV sphere of segments × rings (2·segments·(rings − 1) triangles) with NORMAL and TEXCOORD_0
 // and no TANGENT, so loading it computes tangents, written as .glb with tinygltf.
 void writeSphere(const std::string& path, int segments, int rings) {
@@ -128,76 +198,6 @@ double timeCommand(const std::vector<std::string>& args) {
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) throw std::runtime_error("the timed command failed: " + args[1]);
   return ms;
 }
-
-void benchModel(const std::string& path, const BenchLoadOptions& o, Context& ctx, const std::string& outDir) {
-  std::vector<double> load, upload, env, frame, whole;
-  size_t triangles = 0;
-  GltfLoadReport last;
-  for (int run = 0; run < o.runs; ++run) {
-    auto t0 = Clock::now();
-    GltfLoadReport report;
-    Scene scene = loadGltf(path, &report);
-    load.push_back(msSince(t0));
-    triangles = report.triangles;
-    last = report;
-    RenderOptions ro;
-    ro.model = path;
-    ro.mode = "normal";
-    const Bounds b = sceneBounds(scene);
-    ro.settings.view.camera = {30.0f, 20.0f, 0.0f};
-    frameBounds(ro.settings.view, b.center(), b.radius(), 0.0f);
-    EnvironmentImage sky = makeSkyEnvironment();
-    FrameSetup setup;
-    auto t1 = Clock::now();
-    createFrameSetup(ctx, setup, scene, sky, 0.01f, 1280, 720);
-    upload.push_back(msSince(t1));
-    env.push_back(setup.scene.environment.uploadMs + setup.scene.environment.prefilterMs);
-    auto t2 = Clock::now();
-    renderFrame(ctx, setup, {View{RenderMode::Normal, {{0, 0}, {1280, 720}}}}, ro.settings);
-    frame.push_back(msSince(t2));
-    destroyFrameSetup(ctx, setup);
-    whole.push_back(timeCommand({"vkdemo", "--model", path, "--mode", "normal", "-o", outDir + "/bench-load.png"}));
-  }
-  std::printf("%-34s %9zu %8.0f %8.0f %8.0f %8.0f %9.0f %9.0f %10.0f\n", std::filesystem::path(path).filename().c_str(),
-              triangles, median(load), last.imagesMs, last.tangentsMs, median(upload), median(env), median(frame),
-              median(whole));
-}
-
-void benchLoad(const BenchLoadOptions& o) {
-  GpuSession session(o.device);
-  Context& ctx = session.ctx();
-  const std::string dir = (std::filesystem::temp_directory_path() / ("vkdemo-bench-load-" + std::to_string(getpid()))).string();
-  std::filesystem::create_directories(dir);
-  std::vector<std::string> models;
-  if (!o.model.empty()) {
-    models.push_back(o.model);
-  } else {
-    const char* root = std::getenv("VKDEMO_ASSETS");
-    std::string avocado = std::string(root ? root : "assets") + "/gltf/Avocado/Avocado.gltf";
-    if (std::filesystem::exists(avocado)) models.push_back(avocado);
-    else std::printf("(Avocado not found at %s: run from the source folder or set VKDEMO_ASSETS)\n", avocado.c_str());
-    const std::string sphere = dir + "/sphere.glb";
-    auto t0 = Clock::now();
-    writeSphere(sphere, o.segments, o.rings);
-    std::printf("wrote %s (%.0f MB) in %.0f ms\n", sphere.c_str(), double(std::filesystem::file_size(sphere)) / 1e6, msSince(t0));
-    models.push_back(sphere);
-  }
-  std::printf("device: %s; median of %d runs; 1280x720, mode normal\n\n", ctx.deviceName.c_str(), o.runs);
-  std::printf("%-34s %9s %8s %8s %8s %8s %9s %9s %10s\n", "model", "triangles", "load ms", "images", "tangents", "setup",
-              "env GPU", "frame ms", "command ms");
-  try {
-    for (const std::string& m : models) benchModel(m, o, ctx, dir);
-  } catch (...) {
-    std::filesystem::remove_all(dir);
-    throw;
-  }
-  std::filesystem::remove_all(dir);
-  std::printf("\nload: parse + images + meshes + tangents; setup: GPU uploads, mips, environment, pipelines (wall); "
-              "command: the whole `vkdemo --model M --mode normal` from fork to exit (goal for 1M triangles: <= 2000 ms)\n");
-  session.finish();
-}
-
-} // namespace
 
 Runner addBenchLoadCommand(CLI::App& bench) {
   auto o = std::make_shared<BenchLoadOptions>();

@@ -6,8 +6,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstring>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -344,39 +346,54 @@ void writeGltfModel(tinygltf::Model& model, const std::string& path) {
       throw InputError(path + ": image " + std::to_string(i) + " is not in a buffer view (read the model with readGltfModel)");
   pack(model, path);
 
-  // tinygltf writes the .glb form to memory; a .gltf is its JSON chunk with the BIN chunk as a
-  // file beside it, named in buffer 0's uri.
+  // tinygltf writes the JSON, from the model with its buffer's bytes moved out (copying tens of
+  // megabytes through its stream costs more than the tangents); the bytes go to the file as
+  // they are: a .glb's BIN chunk, or NAME.bin beside a .gltf, named in buffer 0's uri.
+  std::vector<unsigned char> bin;
+  if (!model.buffers.empty()) bin.swap(model.buffers[0].data);
   tinygltf::TinyGLTF gltf;
   gltf.SetImageWriter(nullptr, nullptr); // images are in buffer views: nothing to write apart
   std::ostringstream stream;
-  if (!gltf.WriteGltfSceneToStream(&model, stream, false, true)) throw InputError(path + ": tinygltf could not serialise the model");
+  const bool serialised = gltf.WriteGltfSceneToStream(&model, stream, false, true);
+  if (!model.buffers.empty()) model.buffers[0].data.swap(bin);
+  if (!serialised) throw InputError(path + ": tinygltf could not serialise the model");
   const std::string glb = stream.str();
-  if (ext == ".glb") {
+  uint32_t jsonLength;
+  std::memcpy(&jsonLength, glb.data() + 12, 4);
+  nlohmann::json json = nlohmann::json::parse(glb.begin() + 20, glb.begin() + 20 + std::ptrdiff_t(jsonLength));
+  const std::vector<unsigned char>& data = model.buffers.empty() ? bin : model.buffers[0].data;
+  if (!data.empty()) json["buffers"][0]["byteLength"] = data.size();
+  const std::string binName = p.stem().string() + ".bin";
+  if (ext == ".gltf") {
+    if (!data.empty()) json["buffers"][0]["uri"] = binName;
+    const std::string text = json.dump(2) + "\n";
+    std::unique_ptr<OutputFile> binFile;
+    if (!data.empty()) {
+      binFile = std::make_unique<OutputFile>((dir / binName).string());
+      writeAll(*binFile, data.data(), data.size());
+    }
     OutputFile out(path);
-    writeAll(out, glb.data(), glb.size());
+    writeAll(out, text.data(), text.size());
+    if (binFile) binFile->commit();
     out.commit();
     return;
   }
-  auto word = [&](size_t at) {
-    uint32_t v;
-    std::memcpy(&v, glb.data() + at, 4);
-    return v;
-  };
-  const size_t jsonLength = word(12);
-  nlohmann::json json = nlohmann::json::parse(glb.begin() + 20, glb.begin() + 20 + std::ptrdiff_t(jsonLength));
-  const size_t binStart = 20 + jsonLength;
-  const bool hasBin = binStart + 8 <= glb.size();
-  const std::string binName = p.stem().string() + ".bin";
-  if (hasBin) json["buffers"][0]["uri"] = binName;
-  const std::string text = json.dump(2) + "\n";
-  std::unique_ptr<OutputFile> bin;
-  if (hasBin) {
-    bin = std::make_unique<OutputFile>((dir / binName).string());
-    writeAll(*bin, glb.data() + binStart + 8, model.buffers[0].data.size());
-  }
+  // The .glb container (glTF §4.4): header, JSON chunk padded with spaces, BIN chunk (the
+  // buffer is a multiple of 4 bytes already, pack() saw to it).
+  std::string text = json.dump();
+  text.resize(alignUp(text.size(), 4), ' ');
+  const uint32_t total = uint32_t(12 + 8 + text.size() + (data.empty() ? 0 : 8 + data.size()));
+  if (12 + 8 + text.size() + (data.empty() ? 0 : 8 + data.size()) > UINT32_MAX)
+    throw InputError(path + ": more than 4 GiB, which a .glb cannot hold (write .gltf)");
   OutputFile out(path);
+  const uint32_t header[5] = {0x46546C67, 2, total, uint32_t(text.size()), 0x4E4F534A}; // "glTF", version, length; JSON
+  writeAll(out, header, sizeof header);
   writeAll(out, text.data(), text.size());
-  if (bin) bin->commit();
+  if (!data.empty()) {
+    const uint32_t chunk[2] = {uint32_t(data.size()), 0x004E4942}; // "BIN\0"
+    writeAll(out, chunk, sizeof chunk);
+    writeAll(out, data.data(), data.size());
+  }
   out.commit();
 }
 
