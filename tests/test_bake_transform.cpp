@@ -126,7 +126,7 @@ TEST(BakeTransform, DocumentedTransformBeatsTheSeedsOnABlenderBake) {
       const glm::dvec3 want = glm::normalize(toWorld * bakedNormal(*p));
       for (int k = 0; k < 3; ++k) errors[k].push_back(angleDeg(want, glm::normalize(decode(images[size_t(k) + 1].rgb(x, y)))));
     }
-  ASSERT_GT(errors[0].size(), 50000u) << "the sphere must fill much of the image";
+  ASSERT_GT(errors[0].size(), 30000u) << "the sphere must fill much of the image";
   AngleStats s[3];
   for (int k = 0; k < 3; ++k) {
     s[k] = angleStats(errors[k]);

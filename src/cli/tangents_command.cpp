@@ -7,6 +7,7 @@
 #include "core/image_io.h"
 
 #include <chrono>
+#include <malloc.h>
 #include <cstdio>
 #include <memory>
 
@@ -20,22 +21,34 @@ struct TangentsOptions {
 };
 
 void runTangents(const TangentsOptions& o) {
-  const auto start = std::chrono::steady_clock::now();
+  using Clock = std::chrono::steady_clock;
+  auto msSince = [](Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); };
+  const auto start = Clock::now();
+  // A model passes through several copies of its size (file, parsed buffer, mesh, new buffer).
+  // Large blocks from the heap rather than fresh mappings: a freed copy's pages are reused,
+  // where each new mapping's first touch is a page fault (about a third of the time here).
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   checkGltfOutputPath(o.output);
   tinygltf::Model model = foldingLibraryStderr([&] { return readGltfModel(o.input); });
+  const double readMs = msSince(start);
+  const auto t1 = Clock::now();
   const GltfTangentReport r = addTangents(model, o.method, o.force, o.input);
+  const double addMs = msSince(t1);
   for (const std::string& note : r.notes) std::fprintf(stderr, "vkdemo: warning: %s\n", note.c_str());
+  const auto t2 = Clock::now();
   writeGltfModel(model, o.output);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  const double writeMs = msSince(t2), ms = msSince(start);
   std::string kept;
   if (r.primitivesKept) kept = ", " + std::to_string(r.primitivesKept) + " kept the file's TANGENT (--force recomputes)";
   std::string skipped;
   if (r.primitivesSkipped) skipped = ", " + std::to_string(r.primitivesSkipped) + " left as they were (no triangles, normals or uvs)";
   std::string strips;
   if (r.stripsConverted) strips = ", " + std::to_string(r.stripsConverted) + " strips/fans now triangle lists";
-  std::printf("wrote %s: %zu primitives given TANGENT (%s)%s%s%s; vertices %zu in, %zu out (%zu split); %.0f ms\n",
+  std::printf("wrote %s: %zu primitives given TANGENT (%s)%s%s%s; vertices %zu in, %zu out (%zu split); %.0f ms (read "
+              "%.0f, tangents %.0f, copies %.0f, write %.0f)\n",
               o.output.c_str(), r.primitivesProcessed, toString(o.method), kept.c_str(), skipped.c_str(), strips.c_str(),
-              r.verticesIn, r.verticesOut, r.verticesSplit, ms);
+              r.verticesIn, r.verticesOut, r.verticesSplit, ms, readMs, r.tangentsMs, addMs - r.tangentsMs, writeMs);
 }
 
 } // namespace

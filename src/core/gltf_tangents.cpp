@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -32,13 +33,16 @@ std::string mimeTypeOf(const std::vector<unsigned char>& bytes) {
 int addView(tinygltf::Model& model, int buffer, const void* data, size_t bytes, int target, size_t stride = 0) {
   auto& b = model.buffers[size_t(buffer)].data;
   b.resize(alignUp(b.size(), 4), 0);
+  const size_t offset = b.size();
+  // Without data: the bytes are zeros, for the caller to fill.
+  if (data) b.insert(b.end(), static_cast<const uint8_t*>(data), static_cast<const uint8_t*>(data) + bytes);
+  else b.resize(offset + bytes, 0);
   tinygltf::BufferView view;
   view.buffer = buffer;
-  view.byteOffset = b.size();
+  view.byteOffset = offset;
   view.byteLength = bytes;
   view.byteStride = stride;
   view.target = target;
-  b.insert(b.end(), static_cast<const uint8_t*>(data), static_cast<const uint8_t*>(data) + bytes);
   model.bufferViews.push_back(view);
   return int(model.bufferViews.size() - 1);
 }
@@ -51,17 +55,28 @@ struct Rewriter : GltfAccess {
   // is element origin[i]), as a new accessor of the same type. Vertex attributes keep each element
   // on a 4-byte boundary (glTF §3.6.2.4), so short elements get a byteStride.
   int gather(int index, const std::vector<uint32_t>& origin, const std::string& what) {
-    const std::vector<uint8_t> raw = readRaw(index, what);
+    if (index < 0 || size_t(index) >= model.accessors.size())
+      fail(what + ": accessor " + std::to_string(index) + " does not exist");
     tinygltf::Accessor a = model.accessors[size_t(index)];
     const size_t elem = elementSize(a), stride = alignUp(elem, 4);
-    if (a.count == 0 && !origin.empty()) fail(what + " (accessor " + std::to_string(index) + ") has no elements");
-    std::vector<uint8_t> data(origin.size() * stride, 0);
-    for (size_t i = 0; i < origin.size(); ++i) {
+    if (elem == 0) fail(what + " (accessor " + std::to_string(index) + "): unknown component type or type");
+    for (size_t i = 0; i < origin.size(); ++i)
       if (origin[i] >= a.count)
         fail(what + " (accessor " + std::to_string(index) + ") has " + std::to_string(a.count) + " elements, POSITION more");
-      std::memcpy(data.data() + i * stride, raw.data() + size_t(origin[i]) * elem, elem);
+    // The new view first: growing the buffer must not move what is read below.
+    const int view = addView(out, buffer, nullptr, origin.size() * stride, TINYGLTF_TARGET_ARRAY_BUFFER, stride == elem ? 0 : stride);
+    std::vector<uint8_t> raw;
+    const uint8_t* src = nullptr;
+    size_t srcStride = elem;
+    if (a.sparse.isSparse || a.bufferView < 0) {
+      raw = readRaw(index, what);
+      src = raw.data();
+    } else {
+      src = viewData(a.bufferView, a.byteOffset, a.count, elem, srcStride, what + " (accessor " + std::to_string(index) + ")");
     }
-    a.bufferView = addView(out, buffer, data.data(), data.size(), TINYGLTF_TARGET_ARRAY_BUFFER, stride == elem ? 0 : stride);
+    uint8_t* dst = out.buffers[size_t(buffer)].data.data() + out.bufferViews[size_t(view)].byteOffset;
+    for (size_t i = 0; i < origin.size(); ++i) std::memcpy(dst + i * stride, src + size_t(origin[i]) * srcStride, elem);
+    a.bufferView = view;
     a.byteOffset = 0;
     a.count = origin.size();
     a.sparse.isSparse = false;
@@ -178,10 +193,14 @@ GltfTangentReport addTangents(tinygltf::Model& model, TangentMethod method, bool
         v.normal = len > 0.0f ? normal / len : glm::vec3(0.0f);
         v.uv = glm::vec2(uvs[2 * i], uvs[2 * i + 1]);
       }
-      const std::vector<uint32_t> before = m.indices;
+      // Each corner's vertex before the splits (for a list, the file's own indices).
+      const std::vector<uint32_t> strip = p.mode == TINYGLTF_MODE_TRIANGLES ? std::vector<uint32_t>() : m.indices;
+      const std::vector<uint32_t>& before = p.mode == TINYGLTF_MODE_TRIANGLES ? indices : strip;
       TangentReport t;
+      const auto t0 = std::chrono::steady_clock::now();
       try {
         t = computeTangents(m, method);
+        report.tangentsMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       } catch (const std::invalid_argument& e) {
         skip(e.what());
         continue;
@@ -194,6 +213,19 @@ GltfTangentReport addTangents(tinygltf::Model& model, TangentMethod method, bool
         if (origin[m.indices[c]] == UINT32_MAX) origin[m.indices[c]] = before[c];
       for (uint32_t o : origin)
         if (o == UINT32_MAX) throw std::logic_error(file + ": " + what + ": a vertex copy no corner uses");
+
+      // Room for this primitive's new data at once (one growth, not one per attribute).
+      size_t need = m.indices.size() * 4 + m.vertices.size() * 16;
+      auto stridedSize = [&](int accessor) {
+        return accessor >= 0 && size_t(accessor) < model.accessors.size()
+                   ? alignUp(GltfAccess::elementSize(model.accessors[size_t(accessor)]), 4) * m.vertices.size() + 4
+                   : 0;
+      };
+      for (const auto& [name, accessor] : p.attributes) need += stridedSize(accessor);
+      for (const auto& target : p.targets)
+        for (const auto& [name, accessor] : target) need += stridedSize(accessor);
+      auto& bytes = model.buffers[size_t(R.buffer)].data;
+      bytes.reserve(bytes.size() + need + 64);
 
       std::map<std::string, int> attributes;
       for (const auto& [name, accessor] : p.attributes)
@@ -286,28 +318,53 @@ void pack(tinygltf::Model& model, const std::string& file) {
     checkView(v);
     if (v >= 0) newView[size_t(v)] = 0;
   });
+  for (size_t i = 0; i < nViews; ++i) {
+    if (newView[i] != 0) continue;
+    const tinygltf::BufferView& view = model.bufferViews[i];
+    if (view.buffer < 0 || size_t(view.buffer) >= model.buffers.size())
+      throw InputError(file + ": buffer view " + std::to_string(i) + ": buffer " + std::to_string(view.buffer) + " does not exist");
+    if (uint64_t(view.byteOffset) + view.byteLength > model.buffers[size_t(view.buffer)].data.size())
+      throw InputError(file + ": buffer view " + std::to_string(i) + " runs past the end of its buffer");
+  }
   tinygltf::Buffer packed;
   packed.name = model.buffers.empty() ? "" : model.buffers[0].name;
   packed.extras = model.buffers.empty() ? tinygltf::Value() : model.buffers[0].extras;
-  size_t total = 0;
-  for (size_t i = 0; i < nViews; ++i)
-    if (newView[i] == 0) total = alignUp(total, 4) + model.bufferViews[i].byteLength;
-  packed.data.reserve(total);
+  // Where the views in use already fill one buffer end to end, in order (the usual case after
+  // addTangents: every primitive rewritten), that buffer is kept as it is, not copied.
+  int whole = -1;
+  size_t end = 0;
+  for (size_t i = 0; i < nViews; ++i) {
+    if (newView[i] != 0) continue;
+    const tinygltf::BufferView& view = model.bufferViews[i];
+    if (whole == -1) whole = view.buffer;
+    if (view.buffer != whole || view.byteOffset != alignUp(end, 4)) {
+      whole = -2;
+      break;
+    }
+    end = view.byteOffset + view.byteLength;
+  }
+  if (whole >= 0 && alignUp(end, 4) == alignUp(model.buffers[size_t(whole)].data.size(), 4)) {
+    packed.data = std::move(model.buffers[size_t(whole)].data);
+  } else {
+    whole = -1;
+    size_t total = 0;
+    for (size_t i = 0; i < nViews; ++i)
+      if (newView[i] == 0) total = alignUp(total, 4) + model.bufferViews[i].byteLength;
+    packed.data.reserve(total);
+  }
   std::vector<tinygltf::BufferView> views;
   for (size_t i = 0; i < nViews; ++i) {
     if (newView[i] != 0) continue;
     tinygltf::BufferView view = model.bufferViews[i];
-    if (view.buffer < 0 || size_t(view.buffer) >= model.buffers.size())
-      throw InputError(file + ": buffer view " + std::to_string(i) + ": buffer " + std::to_string(view.buffer) + " does not exist");
-    const auto& data = model.buffers[size_t(view.buffer)].data;
-    if (uint64_t(view.byteOffset) + view.byteLength > data.size())
-      throw InputError(file + ": buffer view " + std::to_string(i) + " runs past the end of its buffer");
-    packed.data.resize(alignUp(packed.data.size(), 4), 0);
-    const size_t offset = packed.data.size();
-    packed.data.insert(packed.data.end(), data.begin() + std::ptrdiff_t(view.byteOffset),
-                       data.begin() + std::ptrdiff_t(view.byteOffset + view.byteLength));
+    if (whole < 0) {
+      const auto& data = model.buffers[size_t(view.buffer)].data;
+      packed.data.resize(alignUp(packed.data.size(), 4), 0);
+      const size_t offset = packed.data.size();
+      packed.data.insert(packed.data.end(), data.begin() + std::ptrdiff_t(view.byteOffset),
+                         data.begin() + std::ptrdiff_t(view.byteOffset + view.byteLength));
+      view.byteOffset = offset;
+    }
     view.buffer = 0;
-    view.byteOffset = offset;
     newView[i] = int(views.size());
     views.push_back(view);
   }

@@ -25,6 +25,7 @@ struct GltfTangentReport {
   size_t verticesIn = 0, verticesOut = 0; // of the processed primitives
   size_t verticesSplit = 0;       // copies made where a vertex's corners need different frames
   std::vector<std::string> notes; // one line per skipped primitive, saying why
+  double tangentsMs = 0;          // in computeTangents; the rest of addTangents reads and copies
 };
 
 // Tangent frames (computeTangents) for every triangle primitive without TANGENT, or for every
