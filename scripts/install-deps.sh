@@ -20,5 +20,4 @@ if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
 fi
 # The validator at the version tools/package-lock.json pins, into tools/node_modules (git-ignored),
 # not system-wide. CMake finds tools/validate-gltf.js; the tests fail without it.
-cd "$(dirname "$0")/../tools"
-npm ci --no-audit --no-fund
+(cd "$(dirname "$0")/../tools" && npm ci --no-audit --no-fund)
