@@ -21,6 +21,9 @@ endif()
 find_program(NODE_EXECUTABLE node)
 if(NOT NODE_EXECUTABLE)
   message(WARNING "node not found: the tests that run the glTF-Validator will fail (run scripts/install-deps.sh)")
+elseif(NOT EXISTS ${CMAKE_SOURCE_DIR}/tools/node_modules/gltf-validator/package.json)
+  message(WARNING "tools/node_modules/gltf-validator is missing: the tests that run the glTF-Validator will fail "
+                  "(run scripts/install-deps.sh, or npm ci in tools/)")
 endif()
 target_compile_definitions(vkdemo_tests PRIVATE
   VKDEMO_NODE="${NODE_EXECUTABLE}"
