@@ -156,7 +156,6 @@ TEST(TangentsCli, RoundTripsKhronosModelsAndBlenderFixtures) {
 
     const Loaded a = load(in), b = load(out);
     ASSERT_EQ(a.scene.objects.size(), b.scene.objects.size());
-    size_t added = 0;
     for (size_t o = 0; o < a.scene.objects.size(); ++o) {
       EXPECT_TRUE(b.report.fileAttributes[o].tangents) << "object " << o << " was written without TANGENT";
       const Mesh &ma = a.scene.objects[o].mesh, &mb = b.scene.objects[o].mesh;
@@ -168,11 +167,8 @@ TEST(TangentsCli, RoundTripsKhronosModelsAndBlenderFixtures) {
         ASSERT_EQ(va.uv, vb.uv) << "corner " << c;
         ASSERT_EQ(va.uv1, vb.uv1) << "corner " << c;
       }
-      added += mb.vertices.size() - std::min(mb.vertices.size(), ma.vertices.size());
     }
-    // The line reports the vertices it added.
-    EXPECT_NE(r.out.find("split"), std::string::npos);
-    (void)added;
+    EXPECT_NE(r.out.find(" split)"), std::string::npos) << "the line says how many vertices were split";
   }
 }
 
