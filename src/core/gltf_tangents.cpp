@@ -230,9 +230,12 @@ GltfTangentReport addTangents(tinygltf::Model& model, TangentMethod method, bool
       std::map<std::string, int> attributes;
       for (const auto& [name, accessor] : p.attributes)
         if (name != "TANGENT") attributes[name] = R.gather(accessor, origin, what + " " + name);
-      for (size_t ti = 0; ti < p.targets.size(); ++ti)
+      for (size_t ti = 0; ti < p.targets.size(); ++ti) {
+        // A target's TANGENT moves the file's frames, which are being replaced: it has no meaning for ours.
+        p.targets[ti].erase("TANGENT");
         for (auto& [name, accessor] : p.targets[ti])
           accessor = R.gather(accessor, origin, what + " morph target " + std::to_string(ti) + " " + name);
+      }
       std::vector<float> tangents(4 * m.vertices.size());
       for (size_t i = 0; i < m.vertices.size(); ++i)
         std::memcpy(&tangents[4 * i], &m.vertices[i].tangent, 4 * sizeof(float));
