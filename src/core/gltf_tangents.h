@@ -33,8 +33,8 @@ struct GltfTangentReport {
 // vertex's copy carries every attribute of the original (all TEXCOORD_n, COLOR_n, JOINTS_n,
 // WEIGHTS_n, custom _ATTRIBUTES, morph targets; a target's TANGENT is dropped with the frames
 // it moved). Strips and fans become triangle lists (their corner order is no longer one chain
-// once vertices split). The new data goes to a buffer
-// appended to the model; old accessors nothing uses any more are dropped by writeGltfModel.
+// once vertices split). The new data goes to a buffer appended to the model; old accessors
+// nothing uses any more are dropped by writeGltfModel.
 // Tangents follow the texture coordinates of the primitive's normal texture (TEXCOORD_0 unless
 // it says otherwise). `file` names the model in messages; bad data is an InputError.
 GltfTangentReport addTangents(tinygltf::Model& model, TangentMethod method, bool force, const std::string& file);
