@@ -50,7 +50,7 @@ def smooth_sphere(segments, rings, name):
 
 
 high = smooth_sphere(256, 128, "high")
-low = smooth_sphere(12, 6, "low")
+low = smooth_sphere(8, 4, "low")
 
 # The bake target: a float image (no 8-bit rounding), non-colour data.
 image = bpy.data.images.new("normal", width=SIZE[0], height=SIZE[1], alpha=False, float_buffer=True)
@@ -70,7 +70,7 @@ scene.cycles.use_denoising = False
 bake = scene.render.bake
 bake.use_selected_to_active = True
 bake.use_cage = False
-bake.cage_extrusion = 0.1  # the low-poly's faces sink at most 1 - cos²(15°) = 0.067 below the sphere
+bake.cage_extrusion = 0.25  # the low-poly's faces sink at most 1 - cos²(22.5°) = 0.146 below the sphere
 bake.normal_space = "TANGENT"
 bake.normal_r, bake.normal_g, bake.normal_b = "POS_X", "POS_Y", "POS_Z"  # OpenGL: +Y up the image
 bake.margin = 16

@@ -1,5 +1,5 @@
 // A baker's map is seam-free only under the transform it inverted. Blender 3.4 baked a smooth
-// sphere's normals onto a coarse 12 × 6 low-poly sphere (tests/make_bake_fixture.py), in the
+// sphere's normals onto a coarse 8 × 4 low-poly sphere (tests/make_bake_fixture.py), in the
 // tangent frames it exported with the low-poly. Rendered in `--debug normal` with the file's
 // tangents, the documented MikkTSpace transform (N, T as interpolated, B = w·N×T) must come
 // closer to the sphere's own normals than the seed's re-orthogonalised frame.
@@ -130,11 +130,14 @@ TEST(BakeTransform, DocumentedTransformBeatsTheSeedsOnABlenderBake) {
   AngleStats s[3];
   for (int k = 0; k < 3; ++k) {
     s[k] = angleStats(errors[k]);
-    std::printf("[ info ] Blender bake on a 12x6 sphere, %-10s: %zu pixels, mean %.4f deg, p99 %.4f deg, max %.3f deg\n",
+    std::printf("[ info ] Blender bake on an 8x4 sphere, %-10s: %zu pixels, mean %.4f deg, p99 %.4f deg, max %.3f deg\n",
                 renders[size_t(k) + 1].name, errors[k].size(), s[k].mean, s[k].p99, s[k].max);
     ::testing::Test::RecordProperty(std::string(renders[size_t(k) + 1].name) + "_mean_deg", std::to_string(s[k].mean));
   }
   EXPECT_LT(s[0].mean, s[1].mean) << "MikkTSpace's documented transform must reproduce the bake better than the seed's";
   EXPECT_LT(s[0].p99, s[1].p99);
+  // What the documented transform measured here: 0.0174°. Subtler departures from it stay below
+  // the seed's figure but not below this: renormalising T alone gives 0.0216°.
+  EXPECT_LE(s[0].mean, 0.019) << "the bake is reproduced less well than the documented transform does";
   EXPECT_LT(s[1].mean, s[2].mean) << "either way the map must do better than no map";
 }
