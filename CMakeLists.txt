@@ -33,6 +33,8 @@ find_package(ZLIB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(TinyGLTF REQUIRED)
+# JSON for rewriting glTF files (src/core/gltf_tangents.cpp) and comparing them in the tests.
+find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 # The window (vkdemo --window): GLFW, and Dear ImGui 1.86 with its GLFW and Vulkan back ends
 # compiled into Debian's static libimgui.a (pkg-config: imgui, which brings stb's include path).
@@ -48,6 +50,7 @@ file(GLOB CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
 add_library(vkdemo_core STATIC ${CORE_SOURCES})
 target_include_directories(vkdemo_core PUBLIC src shaders)
 target_link_libraries(vkdemo_core PUBLIC glm::glm PkgConfig::OIIO TBB::tbb Threads::Threads TinyGLTF::TinyGLTF
+                      nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::ISAL ZLIB::ZLIB)
 target_compile_definitions(vkdemo_core PUBLIC GLM_FORCE_RADIANS GLM_FORCE_DEPTH_ZERO_TO_ONE)
 

@@ -157,6 +157,16 @@ TEST(HostileImages, DeclaredSizesAreCheckedBeforeDecoding) {
   EXPECT_EQ(runVkdemoWith({"normals", dir.path("small.png"), "-o", dir.path("o.png"), "--cpu", "--max-texels", "4096"}).exitCode, 0);
 }
 
+// An OpenEXR header whose attribute claims 2 GB (found by the fuzzer: OpenEXR allocates and
+// clears what the header claims before reading it, seconds of work for a 300-byte file).
+TEST(HostileImages, ExrAttributeSizesAreCheckedAgainstTheFile) {
+  TempDir dir;
+  const std::string input = readWhole(std::string(VKDEMO_SOURCE_DIR) + "/tests/fuzz/image/corpus/exr-attribute-claims-2gb");
+  writeBytes(dir.path("claims.exr"), input.substr(1)); // the fuzzer's first byte picks the extension
+  FaultRun r = runVkdemoWith({"normals", dir.path("claims.exr"), "-o", dir.path("out.png"), "--cpu"}, {.timeoutSeconds = 30});
+  expectOneLineFailure(r, "claims.exr: not a valid OpenEXR file (attribute 'capDate' claims 2020175872 bytes", "claims.exr");
+}
+
 // `vkdemo heights` reads normal maps through the same checks and limits as `normals` reads heights.
 TEST(HostileImages, NormalMapsForHeightsAreCheckedBeforeDecoding) {
   TempDir dir;

@@ -40,6 +40,45 @@ std::string bytesText(uint64_t bytes) {
   return text;
 }
 
+// OpenEXR 3.1 allocates (and clears) whatever size an attribute in the header claims before
+// reading it: ten bytes can ask for 2 GB. Each attribute's size is checked here against the
+// bytes the file has. `f` stands after the 8 bytes of magic number and version.
+void checkExrHeader(std::ifstream& f, uint64_t fileSize, const std::string& path) {
+  auto fail = [&](const std::string& what) { throw InputError(path + ": not a valid OpenEXR file (" + what + ")"); };
+  f.seekg(4);
+  uint32_t version = 0;
+  if (!f.read(reinterpret_cast<char*>(&version), 4)) fail("no version field");
+  const bool multipart = version & 0x1000;
+  auto readName = [&](std::string& out) {
+    out.clear();
+    for (char c; f.get(c);) {
+      if (c == '\0') return true;
+      if (out.size() == 255) fail("a name longer than 255 bytes in its header");
+      out += c;
+    }
+    fail("its header ends early");
+    return false;
+  };
+  for (int header = 0;; ++header) {
+    std::string name, type;
+    int attributes = 0;
+    for (;; ++attributes) {
+      readName(name);
+      if (name.empty()) break; // the end of this header
+      readName(type);
+      int32_t size = 0;
+      if (!f.read(reinterpret_cast<char*>(&size), 4)) fail("its header ends early");
+      const uint64_t at = uint64_t(f.tellg());
+      if (size < 0 || uint64_t(size) > fileSize - at)
+        fail("attribute '" + name + "' claims " + std::to_string(size) + " bytes, and the file has " +
+             std::to_string(fileSize - at) + " left");
+      f.seekg(std::streamoff(size), std::ios::cur);
+    }
+    // A single-part file has one header; a multi-part file ends its list with an empty one.
+    if (!multipart || attributes == 0 || header > 10000) break;
+  }
+}
+
 // a * b, or false where it does not fit in 64 bits.
 bool multiply(uint64_t a, uint64_t b, uint64_t& product) { return !__builtin_mul_overflow(a, b, &product); }
 
@@ -170,10 +209,11 @@ void readImageInBands(const std::string& path, const DecodeLimits& limits, uint6
   if (!S_ISREG(st.st_mode)) throw InputError(path + ": is not a regular file (a device, pipe or socket is not an image)");
   // PNGs as vkdemo writes them go through its own decoder; everything else through OpenImageIO.
   std::unique_ptr<PngDecoder> png;
-  if (st.st_size >= 8 && st.st_size < (off_t(1) << 31)) {
+  if (st.st_size >= 8) {
     std::ifstream f(path, std::ios::binary);
     char magic[8] = {};
-    if (f.read(magic, 8) && std::memcmp(magic, "\x89PNG\r\n\x1a\n", 8) == 0) {
+    if (f.read(magic, 8) && std::memcmp(magic, "\x76\x2f\x31\x01", 4) == 0) checkExrHeader(f, uint64_t(st.st_size), path);
+    if (std::memcmp(magic, "\x89PNG\r\n\x1a\n", 8) == 0 && st.st_size < (off_t(1) << 31)) {
       std::vector<uint8_t> bytes(static_cast<size_t>(st.st_size));
       std::memcpy(bytes.data(), magic, 8);
       if (!f.read(reinterpret_cast<char*>(bytes.data()) + 8, std::streamsize(bytes.size() - 8)))
