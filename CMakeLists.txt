@@ -30,6 +30,7 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 find_package(CLI11 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(TinyGLTF REQUIRED)
+find_package(embree 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 find_program(SPIRV_VAL spirv-val)
@@ -40,7 +41,7 @@ include(cmake/Shaders.cmake)
 file(GLOB CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
 add_library(vkdemo_core STATIC ${CORE_SOURCES})
 target_include_directories(vkdemo_core PUBLIC src shaders)
-target_link_libraries(vkdemo_core PUBLIC glm::glm PkgConfig::OIIO TBB::tbb Threads::Threads TinyGLTF::TinyGLTF)
+target_link_libraries(vkdemo_core PUBLIC glm::glm PkgConfig::OIIO TBB::tbb Threads::Threads TinyGLTF::TinyGLTF embree)
 target_compile_definitions(vkdemo_core PUBLIC GLM_FORCE_RADIANS GLM_FORCE_DEPTH_ZERO_TO_ONE)
 
 # --- shaders: name.stage.glsl -> SPIR-V in the build tree, embedded in the binary
@@ -56,6 +57,8 @@ target_link_libraries(vkdemo_gpu PUBLIC vkdemo_core vkdemo_shaders Vulkan::Vulka
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(vkdemo ${CLI_SOURCES})
 target_link_libraries(vkdemo PRIVATE vkdemo_gpu CLI11::CLI11)
+# `bench bake` runs Blender on the source tree's bench/blender_bake.py.
+target_compile_definitions(vkdemo PRIVATE VKDEMO_BENCH_DIR="${CMAKE_SOURCE_DIR}/bench")
 set_target_properties(vkdemo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # --- tests ----------------------------------------------------------------------

@@ -8,6 +8,6 @@ apt-get update
 apt-get install -y --no-install-recommends \
   ca-certificates cmake g++ make pkg-config \
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslang-tools spirv-tools \
-  libglm-dev libopenimageio-dev libcli11-dev libtbb-dev libgtest-dev libtinygltf-dev \
+  libglm-dev libopenimageio-dev libcli11-dev libtbb-dev libgtest-dev libtinygltf-dev libembree-dev \
   fonts-dejavu-core \
   clang libclang-rt-14-dev llvm-14

@@ -375,12 +375,14 @@ Runner addBenchCommand(CLI::App& app) {
   Runner render = addBenchRenderCommand(*bench);
   Runner load = addBenchLoadCommand(*bench);
   Runner heights = addBenchHeightsCommand(*bench);
-  return [n, normals, t, tangents, render, load, heights] {
+  Runner bake = addBenchBakeCommand(*bench);
+  return [n, normals, t, tangents, render, load, heights, bake] {
     if (normals->parsed()) benchNormals(*n);
     if (tangents->parsed()) benchTangents(*t);
     render();
     load();
     heights();
+    bake();
   };
 }
 

@@ -9,6 +9,7 @@ namespace vkdemo {
 using Runner = std::function<void()>;
 
 Runner addNormalsCommand(CLI::App& app);
+Runner addBakeCommand(CLI::App& app);
 Runner addHeightsCommand(CLI::App& app);
 Runner addDevicesCommand(CLI::App& app);
 Runner addMaterialCommand(CLI::App& app);
@@ -16,5 +17,6 @@ Runner addBenchCommand(CLI::App& app);
 Runner addBenchRenderCommand(CLI::App& bench); // `bench render`, registered by addBenchCommand
 Runner addBenchLoadCommand(CLI::App& bench);    // `bench load`, likewise
 Runner addBenchHeightsCommand(CLI::App& bench); // `bench heights`, likewise
+Runner addBenchBakeCommand(CLI::App& bench);    // `bench bake`, likewise
 
 } // namespace vkdemo

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   });
   std::vector<vkdemo::Runner> runners = {
       vkdemo::addNormalsCommand(app),
+      vkdemo::addBakeCommand(app),
       vkdemo::addHeightsCommand(app),
       vkdemo::addDevicesCommand(app),
       vkdemo::addMaterialCommand(app),

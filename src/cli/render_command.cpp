@@ -167,7 +167,13 @@ PreparedScene prepareScene(RenderOptions& o) {
       if (!m.normal.present()) m.normalFromHeight = true;
     }
   }
-  if (!o.heightScaleGiven && o.heightFile != "auto") o.settings.heightScale = 0.02f * bounds.radius();
+  if (!o.heightScaleGiven && o.heightFile != "auto") {
+    o.settings.heightScale = 0.02f * bounds.radius();
+    // A file that carries its heights (`vkdemo bake --gltf`) also says how deep they are.
+    if (o.heightFile.empty())
+      for (const SceneMaterial& m : p.scene.materials)
+        if (m.height.present() && m.heightScale > 0.0f) o.settings.heightScale = m.heightScale;
+  }
   // Models: front view (glTF's +Z) unless asked otherwise, framed to their bounds.
   if (o.camera.empty()) o.settings.view.camera = {0.0f, 0.0f, 0.0f};
   frameBounds(o.settings.view, bounds.center(), bounds.radius(), o.camera.size() == 3 ? o.camera[2] : 0.0f);

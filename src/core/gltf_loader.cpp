@@ -1,5 +1,6 @@
 #include "core/gltf_loader.h"
 
+#include "core/baked_gltf.h"
 #include "core/image_io.h"
 #include "core/tangents.h"
 
@@ -332,6 +333,17 @@ struct Loader {
     else if (!m.alphaMode.empty() && m.alphaMode != "OPAQUE") fail(what + ": unknown alphaMode '" + m.alphaMode + "'");
     out.alphaCutoff = float(m.alphaCutoff);
     out.doubleSided = m.doubleSided;
+    // vkdemo's own relief (written by `vkdemo bake --gltf`): a height texture in the normal
+    // texture's uv space, with its depth in model units.
+    if (m.extras.Has(kHeightExtrasKey)) {
+      const tinygltf::Value& h = m.extras.Get(kHeightExtrasKey);
+      const tinygltf::Value& index = h.Get("index");
+      const tinygltf::Value& scale = h.Get("scale");
+      if (!index.IsInt() || !scale.IsNumber() || !std::isfinite(scale.GetNumberAsDouble()) || scale.GetNumberAsDouble() < 0)
+        fail(what + ": extras." + kHeightExtrasKey + " needs an integer index and a finite scale of at least 0");
+      out.height = texture(index.GetNumberAsInt(), out.normal.present() ? out.normal.texCoord : 0, what + " height texture");
+      out.heightScale = float(scale.GetNumberAsDouble());
+    }
     for (float f : {out.metallicFactor, out.roughnessFactor, out.normalScale, out.occlusionStrength, out.alphaCutoff})
       if (!std::isfinite(f)) fail(what + ": a factor is not a finite number");
     return out;
@@ -451,7 +463,7 @@ Scene build(const std::string& file, const tinygltf::Model& model, ImageSink& si
   scene.images.resize(model.images.size());
   std::vector<bool> used(model.images.size(), false);
   for (const SceneMaterial& m : scene.materials)
-    for (const TextureRef* t : {&m.baseColor, &m.metallicRoughness, &m.normal, &m.occlusion, &m.emissive})
+    for (const TextureRef* t : {&m.baseColor, &m.metallicRoughness, &m.normal, &m.occlusion, &m.emissive, &m.height})
       if (t->present()) used[size_t(t->image)] = true;
   std::vector<std::string> errors(model.images.size());
   sink.encoded.resize(model.images.size());
@@ -476,6 +488,22 @@ Scene build(const std::string& file, const tinygltf::Model& model, ImageSink& si
   });
   for (size_t i = 0; i < errors.size(); ++i)
     if (!errors[i].empty()) L.fail(scene.images[i].name + ": " + errors[i]);
+  // Height textures become grey height fields (their first channel, SPEC.md §1 heights).
+  std::vector<bool> colour(model.images.size(), false), grey(model.images.size(), false);
+  for (const SceneMaterial& m : scene.materials) {
+    for (const TextureRef* t : {&m.baseColor, &m.metallicRoughness, &m.normal, &m.occlusion, &m.emissive})
+      if (t->present()) colour[size_t(t->image)] = true;
+    if (m.height.present()) grey[size_t(m.height.image)] = true;
+  }
+  for (size_t i = 0; i < grey.size(); ++i) {
+    if (!grey[i]) continue;
+    if (colour[i]) L.fail(scene.images[i].name + ": used both as a height texture and as a colour or normal texture");
+    SceneImage& image = scene.images[i];
+    const float max = image.bits == 16 ? 65535.0f : 255.0f;
+    image.grey.resize(size_t(image.width) * image.height);
+    for (size_t k = 0; k < image.grey.size(); ++k) image.grey[k] = float(image.rgba[4 * k]) / max;
+    image.rgba = {};
+  }
   report.imagesMs = msSince(t0);
 
   // Roots: the default scene, else scene 0, else every node that is nobody's child.

@@ -59,6 +59,7 @@ struct SceneMaterial {
   float alphaCutoff = 0.5f;
   bool doubleSided = false;
   TextureRef height;            // `grey` image; -1: no relief (relief modes refuse to run)
+  float heightScale = 0.0f;     // the heights' depth in model units as the file gives it; 0: not given
   // The normal map is computed from `height` by the compute pass (the built-in scene): the
   // relief depth then sets its strength, so the two never disagree.
   bool normalFromHeight = false;

@@ -1,0 +1,36 @@
+// The `vkdemo bake --gltf` output: the low-poly as a .glb with TANGENT, the baked normal map as
+// its normalTexture and the heights where vkdemo's loader finds them (material extras
+// "vkdemo_height": {"index": texture, "scale": relief depth}), all in one binary file.
+#pragma once
+#include "core/bake.h"
+#include "core/mesh.h"
+#include "core/output_file.h"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace vkdemo {
+
+// The material extras key the loader reads heights from.
+constexpr const char* kHeightExtrasKey = "vkdemo_height";
+
+// `mesh` alone as a .glb (POSITION, NORMAL, TEXCOORD_0, TANGENT), written atomically.
+void writeMeshGlb(const std::string& path, const Mesh& mesh);
+
+// Throws InputError unless `path` is a .glb in an existing folder.
+void checkBakedGltfPath(const std::string& path);
+
+// Encodes and writes the file under its temporary name at construction; commit() renames it into
+// place. `heights` in [0, 1] (empty: none), `heightScale` their depth in world units.
+class BakedGltfFile {
+public:
+  BakedGltfFile(const std::string& path, const Mesh& low, const BakeResult& bake, const std::vector<float>& heights,
+                float heightScale);
+  void commit() { file_->commit(); }
+
+private:
+  std::unique_ptr<OutputFile> file_;
+};
+
+} // namespace vkdemo
