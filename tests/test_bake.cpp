@@ -421,6 +421,31 @@ TEST(BakeCli, BadInput) {
   EXPECT_TRUE(std::filesystem::exists(out));
 }
 
+// The --gltf output carries the heights and their depth where the loader finds them, so the
+// relief modes render it with nothing else given.
+TEST(BakeCli, GltfCarriesHeightsForTheRenderer) {
+  FlatFiles f;
+  const std::string glb = f.dir.path("baked.glb");
+  RunResult r = runVkdemo(bakeArgs(f.high, f.low, f.dir.path("n.png"), {"--size", "64", "--cage-offset", "0.05", "--gltf", glb}));
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const Scene scene = loadGltf(glb);
+  ASSERT_EQ(scene.objects.size(), 1u);
+  const SceneMaterial& m = scene.materials[size_t(scene.objects[0].material)];
+  ASSERT_TRUE(m.normal.present());
+  ASSERT_TRUE(m.height.present());
+  EXPECT_NEAR(m.heightScale, 0.04, 1e-3);
+  const SceneImage& heights = scene.images[size_t(m.height.image)];
+  EXPECT_EQ(heights.grey.size(), 64u * 64u);
+  EXPECT_TRUE(heights.rgba.empty());
+  // Texel (16, 48): x = 0.2578, y = 0.2422, near the relief's top (h = 1 there is 0.02 up).
+  EXPECT_NEAR(heights.grey[48 * 64 + 16] * m.heightScale - 0.02, flatCaseHeight(16.5 / 64, 1 - 48.5 / 64), 2e-4);
+  r = runVkdemo({"--model", glb, "--mode", "pom", "--size", "64x64", "-o", f.dir.path("pom.png")});
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  std::smatch depth;
+  ASSERT_TRUE(std::regex_search(r.out, depth, std::regex("relief depth ([0-9.]+)"))) << r.out;
+  EXPECT_NEAR(std::stod(depth[1]), m.heightScale, 1e-5); // the file's, not the 2%-of-radius default
+}
+
 // The --gltf output passes the Khronos glTF-Validator (tools/validate-gltf.js, where installed).
 TEST(BakeCli, GltfPassesTheValidator) {
   const std::string validator = std::string(VKDEMO_SOURCE_DIR) + "/tools/validate-gltf.js";

@@ -92,6 +92,9 @@ void buildEmbreeScene(EmbreeScene& e, const Mesh& high) {
   rtcCommitGeometry(geometry);
   rtcAttachGeometry(e.scene, geometry);
   rtcReleaseGeometry(geometry);
+  // Morton-code build: a few times faster to build than the default, and the rays here are
+  // coherent enough not to pay it back in traversal.
+  rtcSetSceneBuildQuality(e.scene, RTC_BUILD_QUALITY_LOW);
   rtcCommitScene(e.scene);
   checkEmbree(e.device, "building the detailed mesh's BVH");
 }
@@ -106,9 +109,17 @@ template <class Vec> glm::dvec3 interpolate(const std::vector<Vec>& values, cons
   return bary.x * glm::dvec3(values[idx[0]]) + bary.y * glm::dvec3(values[idx[1]]) + bary.z * glm::dvec3(values[idx[2]]);
 }
 
+// A run of samples of one triangle, handed over together so that their rays go to Embree as one
+// coherent stream.
+struct Sample {
+  size_t texel;
+  glm::dvec3 barycentric;
+};
+constexpr int kRun = 64;
+
 // Visits every sample point (i + ox, j + oy) that a triangle of `mesh` covers in uv space, as
-// visit(triangle, texel index, barycentric), in parallel: over triangles, and over rows within a
-// large one. `claimed` (one byte a texel) keeps a second triangle off a sample already taken
+// visit(triangle, samples, count) with up to kRun samples of one row, in parallel: over
+// triangles, and over rows within a large one. `claimed` (one byte a texel) keeps a second triangle off a sample already taken
 // (overlapping islands); those are counted in `overlapping`.
 template <class Visit>
 void forEachSample(const Mesh& mesh, int width, int height, double ox, double oy, std::vector<uint8_t>& claimed,
@@ -143,6 +154,8 @@ void forEachSample(const Mesh& mesh, int width, int height, double ox, double oy
       const double invArea = 1.0 / double(area);
       auto rows = [&](const tbb::blocked_range<int>& js) {
         size_t overlaps = 0;
+        Sample run[kRun];
+        int count = 0;
         for (int j = js.begin(); j != js.end(); ++j) {
           const int64_t py = int64_t(j) * int64_t(kSubTexel) + offY;
           for (int i = i0; i <= i1; ++i) {
@@ -157,8 +170,10 @@ void forEachSample(const Mesh& mesh, int width, int height, double ox, double oy
             }
             glm::dvec3 b(double(e0) * invArea, double(e1) * invArea, double(e2) * invArea);
             if (flip) std::swap(b.y, b.z); // back to the stored corner order
-            visit(uint32_t(t), k, b);
+            run[count++] = {k, b};
+            if (count == kRun) visit(uint32_t(t), run, count), count = 0;
           }
+          if (count) visit(uint32_t(t), run, count), count = 0;
         }
         if (overlaps) overlapping.fetch_add(overlaps, std::memory_order_relaxed);
       };
@@ -288,9 +303,11 @@ UvCoverage rasterizeUv(const Mesh& mesh, int width, int height, double ox, doubl
   out.barycentric.resize(texels);
   std::vector<uint8_t> claimed(texels, 0);
   std::atomic<size_t> overlapping{0};
-  forEachSample(mesh, width, height, ox, oy, claimed, overlapping, [&](uint32_t t, size_t k, glm::dvec3 b) {
-    out.triangle[k] = t;
-    out.barycentric[k] = b;
+  forEachSample(mesh, width, height, ox, oy, claimed, overlapping, [&](uint32_t t, const Sample* run, int count) {
+    for (int n = 0; n < count; ++n) {
+      out.triangle[run[n].texel] = t;
+      out.barycentric[run[n].texel] = run[n].barycentric;
+    }
   });
   out.overlapping = overlapping.load();
   return out;
@@ -347,53 +364,67 @@ BakeResult bakeMaps(const Mesh& low, const Mesh& high, const BakeSettings& s, co
   std::mutex progressMutex;
   const double totalRays = double(s.samples) * double(texels);
 
-  auto trace = [&](uint32_t tri, size_t k, glm::dvec3 bary) {
+  auto trace = [&](uint32_t tri, const Sample* run, int count) {
     const uint32_t* idx = &low.indices[3 * size_t(tri)];
-    const glm::dvec3 p = position(low, tri, bary);
-    const glm::dvec3 c = p + interpolate(cageOffsets, idx, bary);
-    const TangentFrame frame = interpolatedFrame(low, tri, bary);
-    glm::dvec3 dir = p - c;
-    const double cageDistance = glm::length(dir);
-    dir = cageDistance > 0 ? dir / cageDistance : -glm::normalize(frame.n);
-    const double reach = s.maxDistance ? double(*s.maxDistance) : 2.0 * cageDistance;
-
+    RTCRayHit rayHits[kRun];
+    TangentFrame frames[kRun];
+    double cageDistances[kRun];
+    for (int n = 0; n < count; ++n) {
+      const glm::dvec3 bary = run[n].barycentric;
+      const glm::dvec3 p = position(low, tri, bary);
+      const glm::dvec3 c = p + interpolate(cageOffsets, idx, bary);
+      frames[n] = interpolatedFrame(low, tri, bary);
+      glm::dvec3 dir = p - c;
+      const double cageDistance = glm::length(dir);
+      cageDistances[n] = cageDistance;
+      dir = cageDistance > 0 ? dir / cageDistance : -glm::normalize(frames[n].n);
+      RTCRayHit& rh = rayHits[n];
+      rh.ray.org_x = float(c.x), rh.ray.org_y = float(c.y), rh.ray.org_z = float(c.z);
+      rh.ray.dir_x = float(dir.x), rh.ray.dir_y = float(dir.y), rh.ray.dir_z = float(dir.z);
+      rh.ray.tnear = 0.0f;
+      rh.ray.tfar = float(s.maxDistance ? double(*s.maxDistance) : 2.0 * cageDistance);
+      rh.ray.mask = ~0u;
+      rh.ray.flags = 0;
+      rh.ray.time = 0.0f;
+      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    }
+    // Neighbouring texels of one triangle: nearly parallel rays from nearby points, which
+    // Embree's coherent stream traces as packets.
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
-    RTCRayHit rh;
-    rh.ray.org_x = float(c.x), rh.ray.org_y = float(c.y), rh.ray.org_z = float(c.z);
-    rh.ray.dir_x = float(dir.x), rh.ray.dir_y = float(dir.y), rh.ray.dir_z = float(dir.z);
-    rh.ray.tnear = 0.0f;
-    rh.ray.tfar = float(reach);
-    rh.ray.mask = ~0u;
-    rh.ray.flags = 0;
-    rh.ray.time = 0.0f;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(embree.scene, &context, &rh);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rtcIntersect1M(embree.scene, &context, rayHits, unsigned(count), sizeof(RTCRayHit));
 
-    glm::dvec3 normal; // object space
-    if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
-      const uint32_t* h = &high.indices[3 * size_t(rh.hit.primID)];
-      const double u = rh.hit.u, v = rh.hit.v;
-      normal = (1.0 - u - v) * glm::dvec3(high.vertices[h[0]].normal) + u * glm::dvec3(high.vertices[h[1]].normal) +
-               v * glm::dvec3(high.vertices[h[2]].normal);
-      const double len = glm::length(normal);
-      // A hit whose normals cancel has no direction: the geometric normal stands in.
-      normal = len > 0 ? normal / len : glm::normalize(glm::dvec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z));
-      r.heights[k] += float(cageDistance - double(rh.ray.tfar));
-      hits[k]++;
-    } else {
-      normal = glm::normalize(frame.n); // a miss: the flat normal
-      misses.fetch_add(1, std::memory_order_relaxed);
+    size_t missed = 0;
+    for (int n = 0; n < count; ++n) {
+      const RTCRayHit& rh = rayHits[n];
+      const size_t k = run[n].texel;
+      glm::dvec3 normal; // object space
+      if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
+        const uint32_t* h = &high.indices[3 * size_t(rh.hit.primID)];
+        const double u = rh.hit.u, v = rh.hit.v;
+        normal = (1.0 - u - v) * glm::dvec3(high.vertices[h[0]].normal) + u * glm::dvec3(high.vertices[h[1]].normal) +
+                 v * glm::dvec3(high.vertices[h[2]].normal);
+        const double len = glm::length(normal);
+        // A hit whose normals cancel has no direction: the geometric normal stands in.
+        normal = len > 0 ? normal / len : glm::normalize(glm::dvec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z));
+        r.heights[k] += float(cageDistances[n] - double(rh.ray.tfar));
+        hits[k]++;
+      } else {
+        normal = glm::normalize(frames[n].n); // a miss: the flat normal
+        ++missed;
+      }
+      glm::dvec3 out = s.space == BakeSpace::Tangent ? toTangent(frames[n], normal) : normal;
+      if (s.convention == Convention::DirectX && s.space == BakeSpace::Tangent) out.y = -out.y;
+      r.normals[k] += glm::vec3(out);
+      samples[k]++;
     }
-    glm::dvec3 out = s.space == BakeSpace::Tangent ? toTangent(frame, normal) : normal;
-    if (s.convention == Convention::DirectX && s.space == BakeSpace::Tangent) out.y = -out.y;
-    r.normals[k] += glm::vec3(out);
-    samples[k]++;
-    const size_t done = rays.fetch_add(1, std::memory_order_relaxed) + 1;
-    if (progress && done % 65536 == 0) {
+    if (missed) misses.fetch_add(missed, std::memory_order_relaxed);
+    const size_t before = rays.fetch_add(size_t(count), std::memory_order_relaxed);
+    if (progress && (before + count) / 65536 != before / 65536) {
       std::unique_lock lock(progressMutex, std::try_to_lock);
-      if (lock) progress(double(done) / totalRays);
+      if (lock) progress(double(before + count) / totalRays);
     }
   };
   // One pass per sub-sample position: within a pass each texel belongs to one triangle, so its
