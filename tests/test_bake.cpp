@@ -106,6 +106,37 @@ TEST(BakeRaster, TrianglesOfAnySize) {
   for (uint32_t t : huge.triangle) EXPECT_EQ(t, 0u);
 }
 
+// ---- the tangent frame ----------------------------------------------------------------------------
+
+// The renderer shades a texel s as normalize((T B N)·s) with N, T as interpolated (neither unit
+// nor orthogonal in general) and B = sign(w)·N×T (shaders/scene.frag.glsl). The bake's s must
+// give back the detailed normal exactly through that transform, for any such frame.
+TEST(BakeFrame, TangentSpaceIsTheExactInverseOfTheRenderersTransform) {
+  Mesh m;
+  for (auto [n, t] : {std::pair{glm::vec3(0.1f, 0.05f, 0.8f), glm::vec4(0.9f, 0.1f, 0.3f, -1.0f)},
+                      std::pair{glm::vec3(-0.2f, 0.1f, 1.0f), glm::vec4(1.0f, -0.3f, 0.1f, -1.0f)},
+                      std::pair{glm::vec3(0.3f, -0.1f, 0.7f), glm::vec4(0.6f, 0.2f, -0.2f, 1.0f)}}) {
+    Vertex v{};
+    v.normal = n;
+    v.tangent = t;
+    m.vertices.push_back(v);
+  }
+  m.indices = {0, 1, 2};
+  const glm::dvec3 bary(0.5, 0.3, 0.2);
+  const TangentFrame f = interpolatedFrame(m, 0, bary);
+  const glm::dvec3 n = 0.5 * glm::dvec3(m.vertices[0].normal) + 0.3 * glm::dvec3(m.vertices[1].normal) + 0.2 * glm::dvec3(m.vertices[2].normal);
+  const glm::dvec3 t = 0.5 * glm::dvec3(m.vertices[0].tangent) + 0.3 * glm::dvec3(m.vertices[1].tangent) + 0.2 * glm::dvec3(m.vertices[2].tangent);
+  EXPECT_LT(glm::length(f.n - n), 1e-12);
+  EXPECT_LT(glm::length(f.t - t), 1e-12);
+  EXPECT_LT(glm::length(f.b + glm::cross(n, t)), 1e-12); // interpolated w = −0.6: B = −N×T
+  for (glm::dvec3 detailed : {glm::dvec3(0.3, 0.2, 0.9), glm::dvec3(-0.5, 0.4, 0.6), glm::dvec3(0.0, -0.7, 0.7)}) {
+    detailed = glm::normalize(detailed);
+    const glm::dvec3 s = toTangent(f, detailed);
+    const glm::dvec3 shaded = glm::normalize(glm::dmat3(f.t, f.b, f.n) * s);
+    EXPECT_LT(angleDeg(shaded, detailed), 1e-9);
+  }
+}
+
 // ---- the flat case -----------------------------------------------------------------------------
 
 // The thresholds, 16-bit: mean ≤ 0.05°, p99 ≤ 0.15° away from the outer border; the
