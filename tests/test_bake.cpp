@@ -28,7 +28,6 @@ BakeSettings flatSettings(int size) {
   BakeSettings s;
   s.width = s.height = size;
   s.cageOffset = 0.05f;
-  s.heights = true;
   return s;
 }
 
@@ -447,8 +446,8 @@ TEST(BakeCli, BadInput) {
   writeMeshGlb(f.dir.path("twice.glb"), twice);
   RunResult r = runVkdemo(bakeArgs(f.high, f.dir.path("twice.glb"), out, {"--size", "64", "--cage-offset", "0.05"}));
   EXPECT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_NE(r.err.find("warning: " + f.dir.path("twice.glb") + ": 4096 samples lie under more than one triangle"), std::string::npos)
-      << r.err;
+  const std::string warning = f.dir.path("twice.glb") + ": 4096 samples lie under more than one triangle";
+  EXPECT_NE(r.err.find("warning: " + warning), std::string::npos) << r.err;
   EXPECT_TRUE(std::filesystem::exists(out));
 }
 

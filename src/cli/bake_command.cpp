@@ -103,9 +103,10 @@ void writeNormals(ImageFileWriter& writer, const BakeResult& r, int bits, bool i
 } // namespace
 
 uint64_t bakeBytes(int width, int height) {
-  // Coverage (triangle + barycentric), accumulators, results, flags and the dilation's copy, and
-  // the output rows of the widest encoding.
-  const uint64_t perTexel = (4 + 24) + (12 + 4 + 2 + 2) + (12 + 4 + 4) + 1 + 12;
+  // Normals and heights (summed, then the results), sample and hit counts, the claimed, covered,
+  // missed and written flags, the dilation's copy, the heights in [0, 1], the file's rows in the
+  // widest encoding (float RGB) and the --gltf copy (16-bit RGB).
+  const uint64_t perTexel = (12 + 4) + 2 + 4 + 1 + 4 + 12 + 6;
   return uint64_t(width) * uint64_t(height) * perTexel;
 }
 
@@ -153,7 +154,7 @@ BakeTimes runBake(const BakeOptions& o, bool quiet) {
   s.samples = o.samples;
   s.padding = o.padding;
   s.convention = o.convention;
-  s.heights = !o.heightOutput.empty() || !o.gltfOutput.empty();
+  const bool wantHeights = !o.heightOutput.empty() || !o.gltfOutput.empty();
 
   const auto bakeStart = Clock::now();
   ProgressPrinter printer;
@@ -175,7 +176,7 @@ BakeTimes runBake(const BakeOptions& o, bool quiet) {
   const float range = r.heightMax - r.heightMin;
   times.heightScale = range;
   std::vector<float> heights;
-  if (s.heights) {
+  if (wantHeights) {
     heights.resize(r.heights.size());
     for (size_t k = 0; k < heights.size(); ++k)
       heights[k] = range > 0 ? std::clamp((r.heights[k] - r.heightMin) / range, 0.0f, 1.0f) : 1.0f;
@@ -223,7 +224,7 @@ BakeTimes runBake(const BakeOptions& o, bool quiet) {
     std::printf("texels covered %zu of %zu, rays %zu, misses %zu (%.3f%%, %zu texels), time %.2f s, %.2f Mrays/s\n",
                 r.texelsCovered, size_t(s.width) * s.height, r.rays, r.misses, r.rays ? 100.0 * double(r.misses) / double(r.rays) : 0.0,
                 r.missedTexels, seconds, seconds > 0 ? double(r.rays) / seconds * 1e-6 : 0.0);
-    if (s.heights)
+    if (wantHeights)
       std::printf("heights: %g to %g along the rays from the surface; height scale %g (render with --height-scale %g)\n",
                   r.heightMin, r.heightMax, range, range);
     std::printf("time %.0f ms: load %.0f, bvh %.0f, rasterise + rays %.0f, padding %.0f, write %.0f\n", times.totalMs,

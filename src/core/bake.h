@@ -33,7 +33,6 @@ struct BakeSettings {
   int samples = 1;   // per texel, a √samples × √samples grid (a perfect square, at most 225)
   int padding = 16;  // texels of dilation beyond the islands' borders
   Convention convention = Convention::OpenGL;
-  bool heights = false;
 };
 
 // Per texel, row 0 at the top (SPEC.md §1).
@@ -50,7 +49,6 @@ struct BakeResult {
   std::vector<uint8_t> written;  // 1: covered, or filled by padding
   size_t texelsCovered = 0, rays = 0, misses = 0, missedTexels = 0;
   size_t overlappingSamples = 0; // samples more than one low-poly triangle covers (overlapping UV islands)
-  size_t trianglesOutsideImage = 0; // with a uv outside [0, 1]: only their part inside is baked
   float heightMin = 0, heightMax = 0; // range of the covered texels' heights
   double buildMs = 0, traceMs = 0, padMs = 0; // traceMs: rasterisation and rays together
 };
