@@ -35,6 +35,8 @@ find_package(TBB REQUIRED)
 find_package(TinyGLTF REQUIRED)
 # JSON for rewriting glTF files (src/core/gltf_tangents.cpp) and comparing them in the tests.
 find_package(nlohmann_json 3 REQUIRED)
+# Embree 3 casts the bake's rays (src/core/bake.cpp).
+find_package(embree 3 REQUIRED)
 find_package(Threads REQUIRED)
 # The window (vkdemo --window): GLFW, and Dear ImGui 1.86 with its GLFW and Vulkan back ends
 # compiled into Debian's static libimgui.a (pkg-config: imgui, which brings stb's include path).
@@ -50,7 +52,7 @@ file(GLOB CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
 add_library(vkdemo_core STATIC ${CORE_SOURCES})
 target_include_directories(vkdemo_core PUBLIC src shaders)
 target_link_libraries(vkdemo_core PUBLIC glm::glm PkgConfig::OIIO TBB::tbb Threads::Threads TinyGLTF::TinyGLTF
-                      nlohmann_json::nlohmann_json
+                      nlohmann_json::nlohmann_json embree
   PRIVATE PkgConfig::ISAL ZLIB::ZLIB)
 target_compile_definitions(vkdemo_core PUBLIC GLM_FORCE_RADIANS GLM_FORCE_DEPTH_ZERO_TO_ONE)
 
@@ -67,6 +69,8 @@ target_link_libraries(vkdemo_gpu PUBLIC vkdemo_core vkdemo_shaders Vulkan::Vulka
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(vkdemo ${CLI_SOURCES})
 target_link_libraries(vkdemo PRIVATE vkdemo_gpu CLI11::CLI11)
+# `bench bake` runs Blender on the source tree's bench/blender_bake.py.
+target_compile_definitions(vkdemo PRIVATE VKDEMO_BENCH_DIR="${CMAKE_SOURCE_DIR}/bench")
 set_target_properties(vkdemo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # --- tests ----------------------------------------------------------------------

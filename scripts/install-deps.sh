@@ -12,7 +12,7 @@ apt-get install -y --no-install-recommends \
   ca-certificates cmake g++ make pkg-config \
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslang-tools spirv-tools \
   libglm-dev libopenimageio-dev libcli11-dev libtbb-dev libgtest-dev libtinygltf-dev libisal-dev zlib1g-dev \
-  nlohmann-json3-dev \
+  nlohmann-json3-dev libembree-dev \
   fonts-dejavu-core \
   libglfw3-dev libimgui-dev xvfb xauth \
   clang libclang-rt-14-dev llvm-14
