@@ -654,7 +654,7 @@ TEST_F(GltfRenderTest, AlphaMaskAndBlend) {
 // Goldens of the Khronos models as vkdemo renders them (lavapipe; VKDEMO_UPDATE_GOLDENS=1
 // rewrites them), compared through OpenImageIO with the tolerance of the built-in goldens.
 TEST_F(GltfRenderTest, KhronosModelsMatchTheirGoldens) {
-  const bool update = std::getenv("VKDEMO_UPDATE_GOLDENS") && std::string(std::getenv("VKDEMO_UPDATE_GOLDENS")) == "1";
+  const bool update = updateGoldens();
   const uint32_t w = 240, h = 240;
   struct Case {
     std::string model, file, golden;

@@ -2,7 +2,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 
@@ -114,13 +113,10 @@ TEST(Material, MortarIsLowAndDarker) {
               mortarLuma / double(mortar), stoneLuma / double(stone));
 }
 
-// 1024²: timing, and no cliffs (the normal map needs a finite gradient everywhere).
-TEST(Material, Generates1024FastWithFiniteSlopes) {
-  const auto start = std::chrono::steady_clock::now();
+// 1024²: no cliffs (the normal map needs a finite gradient everywhere). How long generating it
+// takes is `vkdemo bench render`'s business ("scene prepared in"), never a test's.
+TEST(Material, Generates1024WithFiniteSlopes) {
   const Material m = makeCobbles(1024);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  RecordProperty("makeCobbles_1024_ms", std::to_string(ms));
-  std::printf("[ info ] makeCobbles(1024): %.1f ms\n", ms);
   float steepest = 0;
   for (int y = 0; y < m.size; ++y)
     for (int x = 0; x < m.size; ++x) {

@@ -232,10 +232,11 @@ TEST_F(NormalsGpu, Image16384MatchesCpuAcrossBands) {
     normalMapCpu(field, s, Encoding::Unorm8, cpu.data(), row, row + 1);
     ASSERT_LE(maxChannelDifference(Encoding::Unorm8, texels.data(), cpu.data(), N), 1.0) << "row " << row;
   }
-  // Band boundaries inside the image must be among the checked rows.
-  for (int b : boundaries) {
-    if (b > 0 && b < N) {
-      EXPECT_TRUE(sampled.count(b - 1) && sampled.count(b)) << "boundary " << b;
-    }
+  // The bands the pass delivered, from its callback alone: contiguous from row 0, each 2044 rows
+  // (128 MiB of 64 KiB height rows, less the 4 halo rows) but the last, which ends at row N.
+  ASSERT_EQ(boundaries.size(), 2u * 9u);
+  for (size_t k = 0; k < boundaries.size(); k += 2) {
+    EXPECT_EQ(boundaries[k], int(k / 2) * 2044) << "band " << k / 2;
+    EXPECT_EQ(boundaries[k + 1], std::min(N, boundaries[k] + 2044)) << "band " << k / 2;
   }
 }

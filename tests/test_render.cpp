@@ -92,7 +92,7 @@ const char* kModes[] = {"diffuse", "normal", "bump", "parallax", "steep", "pom",
 // Goldens rendered by this program on lavapipe; VKDEMO_UPDATE_GOLDENS=1 rewrites them. The
 // tolerance absorbs rasterisation and filtering differences of a driver update, not a changed technique.
 TEST_F(RenderTest, EveryModeMatchesItsGolden) {
-  const bool update = std::getenv("VKDEMO_UPDATE_GOLDENS") && std::string(std::getenv("VKDEMO_UPDATE_GOLDENS")) == "1";
+  const bool update = updateGoldens();
   for (const char* mode : kModes) {
     auto image = render(mode);
     std::string golden = std::string(VKDEMO_SOURCE_DIR) + "/tests/golden/" + mode + ".png";
@@ -109,6 +109,18 @@ TEST_F(RenderTest, EveryModeMatchesItsGolden) {
     EXPECT_LT(cmp.meanerror, 0.004) << mode;
     EXPECT_LT(double(cmp.nfail), 0.005 * kWidth * kHeight) << mode;
   }
+}
+
+TEST(RenderGoldens, RewrittenOnlyWhenAskedWithOne) {
+  const char* saved = std::getenv("VKDEMO_UPDATE_GOLDENS");
+  const std::string before = saved ? saved : "";
+  for (const char* value : {"0", "", "yes", "1"}) {
+    setenv("VKDEMO_UPDATE_GOLDENS", value, 1);
+    EXPECT_EQ(updateGoldens(), std::string(value) == "1") << "VKDEMO_UPDATE_GOLDENS=" << value;
+  }
+  unsetenv("VKDEMO_UPDATE_GOLDENS");
+  EXPECT_FALSE(updateGoldens());
+  if (saved) setenv("VKDEMO_UPDATE_GOLDENS", before.c_str(), 1);
 }
 
 // Each technique changes the picture where the relief is; none is a silent copy of diffuse.
@@ -197,7 +209,9 @@ TEST_F(RenderTest, DisplacementCoversTheSurfaceWithoutHolesOrCracks) {
       std::printf("displacement, camera distance %.1f, level %s: %zu of %zu interior pixels not drawn\n",
                   view.view.camera.z, level > 0 ? "64" : "adaptive", holes, count(inside));
       EXPECT_GT(count(inside), kWidth * kHeight / 5);
-      EXPECT_LE(holes, count(inside) / 500) << "level " << level;
+      // A correct build draws every one (0 of 24429 and 0 of 54120 on lavapipe); giving each
+      // edge the patch's largest level instead opens cracks between patches.
+      EXPECT_EQ(holes, 0u) << "level " << level;
     }
   }
 }

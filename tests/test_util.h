@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -18,6 +19,13 @@
 #include <vector>
 
 namespace vkdemo::test {
+
+// Golden tests rewrite their goldens when VKDEMO_UPDATE_GOLDENS is exactly "1"; "0", empty or
+// unset compares against them.
+inline bool updateGoldens() {
+  const char* v = std::getenv("VKDEMO_UPDATE_GOLDENS");
+  return v && std::string(v) == "1";
+}
 
 // A Context with validation on for each test; any validation error fails the test at teardown.
 class GpuTest : public ::testing::Test {

@@ -22,7 +22,9 @@ struct BenchRenderOptions {
 void benchRender(BenchRenderOptions o) {
   uint32_t width = 0, height = 0;
   resolveRenderOptions(o.render, width, height);
-  PreparedScene prepared = prepareScene(o.render);
+  auto prepareStart = std::chrono::steady_clock::now();
+  PreparedScene prepared = prepareScene(o.render); // the built-in scene: its procedural material is made here
+  double prepareMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - prepareStart).count();
   GpuSession session(o.render.device, !o.render.noTessellation);
   Context& ctx = session.ctx();
   FrameSetup setup;
@@ -31,9 +33,10 @@ void benchRender(BenchRenderOptions o) {
   double setupMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   std::printf("device: %s\n%ux%u, %d frames per mode (median), texture %d², relief depth %g\n", ctx.deviceName.c_str(),
               width, height, o.frames, o.render.textureSize, o.render.settings.heightScale);
-  std::printf("once per run: setup %.0f ms wall (pipelines, textures, environment); normal map compute %.2f ms GPU, "
-              "uploads + mips %.2f ms GPU, environment upload %.2f + prefilter %.2f ms GPU\n\n",
-              setupMs, setup.scene.normalMapMs, setup.scene.uploadMs, setup.scene.environment.uploadMs,
+  std::printf("once per run: scene prepared in %.0f ms wall (materials, meshes); setup %.0f ms wall (pipelines, textures, "
+              "environment); normal map compute %.2f ms GPU, uploads + mips %.2f ms GPU, environment upload %.2f + "
+              "prefilter %.2f ms GPU\n\n",
+              prepareMs, setupMs, setup.scene.normalMapMs, setup.scene.uploadMs, setup.scene.environment.uploadMs,
               setup.scene.environment.prefilterMs);
   std::printf("%-13s %12s %12s %12s %10s\n", "mode", "scene ms", "readback ms", "frame ms", "x normal");
   std::map<RenderMode, double> scenePass;

@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
       vkdemo::addDevicesCommand(app),
       vkdemo::addMaterialCommand(app),
       vkdemo::addBenchCommand(app),
+      vkdemo::addCompareReportCommand(app),
   };
   try {
     app.parse(argc, argv);
