@@ -5,9 +5,12 @@
 #include "shared.h"
 #include "include/scene_interface.glsl"
 
-// equal_spacing: integer levels, the same on both sides of every shared edge.
+// fractional_odd_spacing: the vertices slide continuously as an edge's level changes, where
+// equal_spacing rounds levels up to whole numbers, so that a small change of view or of
+// --edge-px re-tessellated whole patches at once (popping). Still crack-free: an edge's level
+// depends only on its two end points, and both patches sharing it split it alike.
 // cw: with p = u·p0 + v·p1 + w·p2 the generated triangles keep the input's winding.
-layout(triangles, equal_spacing, cw) in;
+layout(triangles, fractional_odd_spacing, cw) in;
 
 layout(location = 0) in vec3 inWorldPos[];
 layout(location = 1) in vec3 inNormal[];
@@ -21,15 +24,20 @@ layout(location = 2) out vec4 outTangent;
 layout(location = 3) out vec2 outUv;
 layout(location = 4) out vec2 outUv1;
 
-// The mip level of the height read: level 0 for a fixed tessellation level (the reference);
-// for adaptive tessellation the level whose texels are as far apart as the generated vertices
-// (edge-px pixels), so distant relief does not alias into noise. It depends on the vertex's
-// position only, never on its patch, so both patches along an edge move its vertices alike.
+// The mip level of the height read: level 0 for a fixed tessellation level (the reference).
+// For adaptive tessellation, from the sampling theorem: vertices Δ texels apart represent the
+// heights' frequencies below 1/(2Δ), and nothing above. A mip level 2^L texels wide is a box
+// filter, which passes frequency f by sinc(π f 2^L); at the vertices' limit 1/(2Δ) that stays
+// above 0.9 only while 2^L ≤ Δ/2. So L = log2(Δ) − 1: the coarsest level that keeps all the
+// vertices can represent. One texel per vertex (L = log2 Δ) halves the amplitude of detail at
+// that limit and flattens the stones' shoulders; finer levels add only what the vertices alias.
+// It depends on the vertex's position only, never on its patch, so both patches along an edge
+// move its vertices alike.
 float heightLod(vec3 p) {
   if (frame.tess.x > 0.0) return 0.0;
   float worldPerPixel = distance(frame.cameraPos.xyz, p) * frame.tess.w;
   float texelsPerVertex = worldPerPixel * frame.tess.y * float(textureSize(heightMap, 0).x) / draw.params.x;
-  return max(log2(texelsPerVertex), 0.0);
+  return max(log2(texelsPerVertex) - 1.0, 0.0);
 }
 
 void main() {

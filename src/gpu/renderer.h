@@ -32,7 +32,9 @@ struct RenderSettings {
   glm::vec2 layers{8.0f, 48.0f};    // steep / pom: min, max layers (by view angle)
   bool shadows = false;             // pom self-shadowing
   float tessLevel = 0.0f;           // displacement: fixed level, 0 = adaptive
-  float edgePx = 8.0f;              // displacement, adaptive: target edge length in pixels
+  // Displacement, adaptive: target edge length in pixels. 3: the least at which adaptive
+  // displacement is closer to level 64 than POM at the default view (README, per-technique table).
+  float edgePx = 3.0f;
   ViewSettings view;
   DebugChannel debug = DebugChannel::None;
   float lightIntensity = 3.0f;       // illuminance of the directional light (linear units)
