@@ -47,6 +47,9 @@ void main() {
   dy0 = dFdy(uv0);
   dx1 = dFdx(uv1);
   dy1 = dFdy(uv1);
+  // The geometric surface's cosine to the light and its change over the pixel, before any branch.
+  float geometricNl = dot(normalize(inNormal) * (material.alpha.z > 0.5 && !gl_FrontFacing ? -1.0 : 1.0), frame.lightDir.xyz);
+  float geometricNlWidth = fwidth(geometricNl);
   // The tangent frame. Seed frame (SPEC.md §4, step 3): renormalise, re-orthogonalise, rebuild
   // B' = m N×T'. Otherwise the frame as interpolated: B = w·N×T with N, T unnormalised, the
   // transform MikkTSpace's bakers invert.
@@ -116,10 +119,15 @@ void main() {
   s.occlusion = mix(1.0, sampleSet(occlusionMap, material.texCoords0.w).r, material.pbr.w);
   s.emissive = material.emissive.rgb * sampleSet(emissiveMap, material.texCoords1.x).rgb;
 
-  // A mapped normal can face a light that the surface itself faces away from; fade the direct
-  // light with the geometric term so backs are not lit.
-  float facing = smoothstep(-0.05, 0.15, dot(n, l));
-  vec3 color = shadeDirectional(s, shadingN, v, l, frame.lightColor.rgb) * shadow * facing;
+  // A mapped normal can face a light that the geometric surface faces away from (Schüssler et
+  // al. 2017, "Microfacet-based Normal Mapping for Robust Monte Carlo Path Tracing", where this
+  // light leaking through the surface is one of the problems set out). The surface is opaque:
+  // light from below its tangent plane is blocked, a step in N_g·L. Above that plane the BRDF
+  // with the mapped normal decides alone, so a light 5° above the slab lights it exactly as the
+  // BRDF says (the fade this replaces dimmed it ×0.77). The step is box-filtered over the
+  // pixel's footprint, so a curved mesh's terminator is antialiased, not a jagged line.
+  float horizon = clamp(geometricNl / max(geometricNlWidth, 1e-4) + 0.5, 0.0, 1.0);
+  vec3 color = shadeDirectional(s, shadingN, v, l, frame.lightColor.rgb) * shadow * horizon;
   color += shadeEnvironment(s, shadingN, v) + s.emissive;
   float alpha = int(material.alpha.x) == ALPHA_BLEND ? baseColor.a : 1.0;
   outColor = vec4(color, alpha);
