@@ -80,6 +80,18 @@ TEST_F(LightingTest, GrazingLightLightsTheSlabAsTheBrdfSays) {
     EXPECT_LT(sum / double(n), 0.6) << elevation;
     EXPECT_LT(worst, 2.5) << elevation;
   }
+  // A light 5° below the slab: the mapped normals of stones leaning toward it face it, but the
+  // opaque slab is in the way. Only the sun lights this frame, so it must be black.
+  RenderSettings below;
+  below.environmentIntensity = 0.0f;
+  below.view.light = {-40.0f, -5.0f};
+  auto dark = renderFrame(ctx, setup, {View{RenderMode::Normal, {{0, 0}, {kWidth, kHeight}}}}, below).rgba;
+  size_t lit = 0; // pixels neither black nor the background (the corner pixel)
+  for (size_t i = 0; i < dark.size(); i += 4)
+    lit += std::max({dark[i], dark[i + 1], dark[i + 2]}) > 1 &&
+           (dark[i] != dark[0] || dark[i + 1] != dark[1] || dark[i + 2] != dark[2]);
+  std::printf("light 5° below the slab, normal mapping: %zu pixels lit\n", lit);
+  EXPECT_EQ(lit, 0u);
   destroyFrameSetup(ctx, setup);
 }
 
