@@ -82,7 +82,7 @@ TEST_F(TechniqueTest, EachTechniqueFixesWhatItClaims) {
       EXPECT_LT(e[M::Normal].texelShadingDeg, 0.7 * e[M::Diffuse].texelShadingDeg);
       // Position: normal mapping reads the texture where diffuse does, the relief modes move it.
       EXPECT_DOUBLE_EQ(e[M::Normal].positionMedian, e[M::Diffuse].positionMedian);
-      EXPECT_LT(e[M::Parallax].positionMedian, 0.8 * e[M::Normal].positionMedian);
+      EXPECT_LT(e[M::Parallax].positionMedian, 0.4 * e[M::Normal].positionMedian); // 0.23 and 0.29
       EXPECT_LT(e[M::Pom].positionMedian, 0.5 * e[M::Normal].positionMedian);
       EXPECT_LT(e[M::Pom].positionMedian, 0.8 * e[M::Steep].positionMedian);
       if (depth > 0.03f) {
