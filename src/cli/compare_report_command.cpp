@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <stdexcept>
 
 namespace vkdemo {
 namespace {
@@ -39,13 +40,20 @@ const glm::vec3 kReportCameras[] = {{25.0f, 28.0f, 4.6f}, {25.0f, 30.0f, 1.5f}};
 void compareReport(CompareReportOptions o) {
   uint32_t width = 0, height = 0;
   resolveRenderOptions(o.render, width, height);
+  std::vector<RenderMode> modes;
+  for (const std::string& name : o.modes) {
+    if (name == "compare") throw std::runtime_error("--modes compare: not a mode of its own (it shows four of them)");
+    try {
+      modes.push_back(parseRenderMode(name));
+    } catch (const std::runtime_error&) {
+      throw std::runtime_error("--modes " + name + ": unknown mode (diffuse, normal, bump, parallax, steep, pom, displacement)");
+    }
+  }
+  if (modes.empty())
+    for (int m = 0; m < kRenderModeCount; ++m) modes.push_back(RenderMode(m));
   PreparedScene prepared = prepareScene(o.render);
   GpuSession session(o.render.device, true);
   Context& ctx = session.ctx();
-  std::vector<RenderMode> modes;
-  for (const std::string& name : o.modes) modes.push_back(parseRenderMode(name));
-  if (modes.empty())
-    for (int m = 0; m < kRenderModeCount; ++m) modes.push_back(RenderMode(m));
   std::vector<glm::vec3> cameras(std::begin(kReportCameras), std::end(kReportCameras));
   if (!o.render.camera.empty()) cameras = {o.render.settings.view.camera};
   std::printf("against displacement at level 64, %ux%u, on %s; position in texels of the %d² height map; "
