@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
       vkdemo::addMaterialCommand(app),
       vkdemo::addTangentsCommand(app),
       vkdemo::addBenchCommand(app),
+      vkdemo::addCompareReportCommand(app),
   };
   try {
     app.parse(argc, argv);
