@@ -123,8 +123,11 @@ struct GltfAccess {
       const auto& sp = a.sparse;
       if (sp.count <= 0 || size_t(sp.count) > a.count) fail(name + ": sparse count " + std::to_string(sp.count) + " is out of range");
       const int isize = componentSize(sp.indices.componentType);
-      if (isize == 0 || sp.indices.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT)
-        fail(name + ": sparse indices have an invalid component type");
+      // glTF §5.1.5: unsigned byte, short or int (a signed index could point before the array).
+      if (sp.indices.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+          sp.indices.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+          sp.indices.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+        fail(name + ": sparse indices have an invalid component type (glTF allows unsigned 8, 16 or 32-bit)");
       size_t istride = 0, vstride = 0;
       const uint8_t* idx = viewData(sp.indices.bufferView, size_t(sp.indices.byteOffset), size_t(sp.count), size_t(isize), istride,
                                     name + " sparse indices");
