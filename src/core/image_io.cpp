@@ -213,6 +213,10 @@ void readImageInBands(const std::string& path, const DecodeLimits& limits, uint6
     std::ifstream f(path, std::ios::binary);
     char magic[8] = {};
     if (f.read(magic, 8) && std::memcmp(magic, "\x76\x2f\x31\x01", 4) == 0) checkExrHeader(f, uint64_t(st.st_size), path);
+    // OpenImageIO 2.4's DPX reader allocates what the header claims (2.8 GB for a fuzzed file)
+    // inside open(), before any size can be checked: DPX is refused.
+    if (std::memcmp(magic, "SDPX", 4) == 0 || std::memcmp(magic, "XPDS", 4) == 0)
+      throw InputError(path + ": DPX files are not read (convert to PNG, TIFF or EXR)");
     if (std::memcmp(magic, "\x89PNG\r\n\x1a\n", 8) == 0 && st.st_size < (off_t(1) << 31)) {
       std::vector<uint8_t> bytes(static_cast<size_t>(st.st_size));
       std::memcpy(bytes.data(), magic, 8);
