@@ -126,9 +126,9 @@ void benchHeights(const BenchHeightsOptions& o) {
     h.device = o.device;
     HeightsTimes ht = runHeights(h, true);
     std::printf("  vkdemo heights%s: %.0f ms = %.2f x normals (decode %.0f, upload %.0f, solve %.0f, solve wall %.0f, "
-                "download %.0f, normalise %.0f, encode %.0f)\n",
+                "range %.0f, scale and encode %.0f)\n",
                 cpu ? " --cpu" : "", ht.totalMs, ht.totalMs / nt.totalMs, ht.decodeMs, ht.uploadMs, ht.solveMs,
-                ht.solveWallMs, ht.downloadMs, ht.normaliseMs, ht.encodeMs);
+                ht.solveWallMs, ht.normaliseMs, ht.encodeMs);
   }
   std::filesystem::remove_all(dir);
 }

@@ -8,6 +8,9 @@
 #include "core/normalmap_io.h"
 #include "gpu/heights_pass.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -23,25 +26,35 @@ double msBetween(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
 }
 
-// Rows of [0, 1] heights in the file's sample type, a band at a time.
-void writeHeights(const std::string& path, int width, int height, const std::vector<float>& h, OIIO::TypeDesc type) {
+// u scaled to [0, 1] by `span`, in the file's sample type, a band of rows at a time: the bands
+// are scaled on every core while the writer compresses the one before.
+void writeHeights(const std::string& path, int width, int height, const float* u, const HeightSpan& span,
+                  OIIO::TypeDesc type) {
   ImageFileWriter writer(path, width, height, 1, type);
   const int band = std::max(1, (1 << 22) / width);
+  std::vector<float> scaled;
   std::vector<uint16_t> wide;
   std::vector<uint8_t> narrow;
   for (int y0 = 0; y0 < height; y0 += band) {
-    int y1 = std::min(height, y0 + band);
-    const float* src = h.data() + size_t(y0) * width;
-    size_t count = size_t(y1 - y0) * width;
+    const int y1 = std::min(height, y0 + band);
+    const float* src = u + size_t(y0) * width;
+    const size_t count = size_t(y1 - y0) * width;
+    auto each = [&](auto&& f) {
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, count, 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t i = r.begin(); i < r.end(); ++i) f(i, normalisedHeight(src[i], span));
+      });
+    };
     if (type == OIIO::TypeDesc::FLOAT) {
-      writer.writeRows(y0, y1, src, sizeof(float));
+      scaled.resize(count);
+      each([&](size_t i, float h) { scaled[i] = h; });
+      writer.writeRows(y0, y1, scaled.data(), sizeof(float));
     } else if (type == OIIO::TypeDesc::UINT16) {
       wide.resize(count);
-      for (size_t i = 0; i < count; ++i) wide[i] = uint16_t(std::floor(src[i] * 65535.0f + 0.5f));
+      each([&](size_t i, float h) { wide[i] = uint16_t(std::floor(h * 65535.0f + 0.5f)); });
       writer.writeRows(y0, y1, wide.data(), sizeof(uint16_t));
     } else {
       narrow.resize(count);
-      for (size_t i = 0; i < count; ++i) narrow[i] = uint8_t(std::floor(src[i] * 255.0f + 0.5f));
+      each([&](size_t i, float h) { narrow[i] = uint8_t(std::floor(h * 255.0f + 0.5f)); });
       writer.writeRows(y0, y1, narrow.data(), sizeof(uint8_t));
     }
   }
@@ -79,30 +92,32 @@ HeightsTimes runHeights(const HeightsOptions& o, bool quiet) {
   auto decoded = Clock::now();
   times.decodeMs = msBetween(start, decoded);
 
-  std::vector<float> u;
+  const OIIO::TypeDesc type = isFloatImageFormat(o.output) ? OIIO::TypeDesc::FLOAT
+                              : o.bits == 16                ? OIIO::TypeDesc::UINT16
+                                                            : OIIO::TypeDesc::UINT8;
+  // Scales u and writes it: on the GPU path straight from the mapped solution.
+  auto write = [&](const float* u) {
+    auto solved = Clock::now();
+    times.solveWallMs = msBetween(decoded, solved);
+    const HeightSpan span = heightSpan(u, size_t(g.width) * size_t(g.height));
+    times.range = span.range;
+    auto spanned = Clock::now();
+    times.normaliseMs = msBetween(solved, spanned);
+    writeHeights(o.output, g.width, g.height, u, span, type);
+    times.encodeMs = msBetween(spanned, Clock::now());
+  };
   if (o.cpu) {
-    u = integrateHeightsCpu(g, o.wrap);
+    std::vector<float> u = integrateHeightsCpu(g, o.wrap);
+    write(u.data());
+    times.solveMs = times.solveWallMs;
   } else {
     std::unique_ptr<GpuReady> ready = gpu.get();
     HeightsStats stats;
-    u = integrateHeightsGpu(ready->session.ctx(), ready->pass, g, o.wrap, &stats);
+    integrateHeightsGpu(ready->session.ctx(), ready->pass, g, o.wrap, write, &stats);
     times.solveMs = stats.solveMs;
     times.uploadMs = stats.uploadMs;
-    times.downloadMs = stats.downloadMs;
     ready->finish();
   }
-  auto solved = Clock::now();
-  times.solveWallMs = msBetween(decoded, solved);
-  if (o.cpu) times.solveMs = times.solveWallMs;
-  std::vector<float> heights = normaliseHeights(u, times.range);
-  auto normalised = Clock::now();
-  times.normaliseMs = msBetween(solved, normalised);
-
-  OIIO::TypeDesc type = isFloatImageFormat(o.output) ? OIIO::TypeDesc::FLOAT
-                        : o.bits == 16                ? OIIO::TypeDesc::UINT16
-                                                      : OIIO::TypeDesc::UINT8;
-  writeHeights(o.output, g.width, g.height, heights, type);
-  times.encodeMs = msBetween(normalised, Clock::now());
   times.totalMs = msBetween(start, Clock::now());
 
   if (!quiet) {
@@ -116,9 +131,10 @@ HeightsTimes runHeights(const HeightsOptions& o, bool quiet) {
                 "gives these normals back; rendering a texture W texels wide over T world units: --height-scale "
                 "%.6g*T/W\n",
                 depth, times.range, o.strength, o.output.c_str(), depth, depth);
-    std::printf("time %.1f ms: decode %.1f, upload %.1f, %s %.1f, download %.1f, normalise %.1f, encode %.1f\n",
+    std::printf("time %.1f ms: decode %.1f, upload %.1f, %s %.1f, range %.1f, scale and encode %.1f (from mapped "
+                "memory)\n",
                 times.totalMs, times.decodeMs, times.uploadMs, o.cpu ? "cpu solve" : "gpu solve", times.solveMs,
-                times.downloadMs, times.normaliseMs, times.encodeMs);
+                times.normaliseMs, times.encodeMs);
   }
   return times;
 }

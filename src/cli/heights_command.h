@@ -21,8 +21,7 @@ struct HeightsOptions {
 };
 
 struct HeightsTimes {
-  double decodeMs = 0, uploadMs = 0, solveMs = 0, solveWallMs = 0, downloadMs = 0, normaliseMs = 0, encodeMs = 0,
-         totalMs = 0;
+  double decodeMs = 0, uploadMs = 0, solveMs = 0, solveWallMs = 0, normaliseMs = 0, encodeMs = 0, totalMs = 0;
   double range = 0; // max − min of the integrated heights, in units of h at the given strength
 };
 

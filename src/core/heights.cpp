@@ -258,7 +258,6 @@ void poissonRhs(const GradientField& g, Wrap wrap, float* f) {
 
 std::vector<MultigridLevel> multigridLevels(int width, int height) {
   std::vector<MultigridLevel> levels;
-  size_t offset = 0;
   MultigridLevel l{width, height, 0, 0, 0};
   for (;;) {
     levels.push_back(l);
@@ -313,22 +312,18 @@ std::vector<float> integrateHeightsCpu(const GradientField& g, Wrap wrap, const 
   return u;
 }
 
-std::vector<float> normaliseHeights(const std::vector<float>& u, double& range) {
+HeightSpan heightSpan(const float* u, size_t n) {
   using Bounds = std::pair<float, float>;
   Bounds b = tbb::parallel_reduce(
-      tbb::blocked_range<size_t>(0, u.size()), Bounds{INFINITY, -INFINITY},
+      tbb::blocked_range<size_t>(0, n), Bounds{INFINITY, -INFINITY},
       [&](const tbb::blocked_range<size_t>& r, Bounds acc) {
         for (size_t i = r.begin(); i < r.end(); ++i) acc = {std::min(acc.first, u[i]), std::max(acc.second, u[i])};
         return acc;
       },
       [](Bounds a, Bounds c) { return Bounds{std::min(a.first, c.first), std::max(a.second, c.second)}; });
-  range = u.empty() ? 0.0 : double(b.second) - double(b.first);
-  std::vector<float> out(u.size(), 0.0f);
-  if (range <= 0) return out;
-  const double low = b.first, scale = 1.0 / range;
-  tbb::parallel_for(size_t(0), u.size(),
-                    [&](size_t i) { out[i] = float(std::clamp((double(u[i]) - low) * scale, 0.0, 1.0)); });
-  return out;
+  if (n == 0) return {};
+  const double range = double(b.second) - double(b.first);
+  return {double(b.first), range, range > 0 ? 1.0 / range : 0.0};
 }
 
 } // namespace vkdemo

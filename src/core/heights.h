@@ -72,8 +72,17 @@ double relativeResidual(const std::vector<float>& u, const std::vector<float>& f
 // The whole CPU path: gradients → f → u, with u's mean removed.
 std::vector<float> integrateHeightsCpu(const GradientField& g, Wrap wrap, const MultigridSchedule& schedule = {});
 
-// Heights scaled to [0, 1]; `range` receives max − min of u before scaling (0 for a flat map,
-// which gives all zeros). With relief depth S·range texels the normals come back.
-std::vector<float> normaliseHeights(const std::vector<float>& u, double& range);
+// The span of u (n values): its minimum and max − min (0 for a flat map). Heights are written
+// scaled to [0, 1] by it; with relief depth S·range texels the normals come back.
+struct HeightSpan {
+  double low = 0, range = 0;
+  double inverse = 0; // 1 / range, or 0 for a flat map
+};
+HeightSpan heightSpan(const float* u, size_t n);
+// u scaled to [0, 1] by `span`; 0 everywhere for a flat map.
+inline float normalisedHeight(float u, const HeightSpan& span) {
+  double t = (double(u) - span.low) * span.inverse;
+  return float(t < 0.0 ? 0.0 : t > 1.0 ? 1.0 : t);
+}
 
 } // namespace vkdemo

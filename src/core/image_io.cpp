@@ -1,5 +1,6 @@
 #include "core/image_io.h"
 
+#include "core/huge_pages.h"
 #include "core/output_file.h"
 #include "core/png_decoder.h"
 #include "core/png_encoder.h"
@@ -218,7 +219,7 @@ void readImageInBands(const std::string& path, const DecodeLimits& limits, uint6
     if (std::memcmp(magic, "SDPX", 4) == 0 || std::memcmp(magic, "XPDS", 4) == 0)
       throw InputError(path + ": DPX files are not read (convert to PNG, TIFF or EXR)");
     if (std::memcmp(magic, "\x89PNG\r\n\x1a\n", 8) == 0 && st.st_size < (off_t(1) << 31)) {
-      std::vector<uint8_t> bytes(static_cast<size_t>(st.st_size));
+      std::vector<uint8_t> bytes = largeVector<uint8_t>(static_cast<size_t>(st.st_size));
       std::memcpy(bytes.data(), magic, 8);
       if (!f.read(reinterpret_cast<char*>(bytes.data()) + 8, std::streamsize(bytes.size() - 8)))
         throw InputError(path + ": cannot read (" + std::strerror(errno) + ")");
@@ -320,7 +321,7 @@ HeightField readHeightField(const std::string& path, Channel channel, const Deco
           pick = alpha;
           break;
         }
-        field.h.resize(size_t(spec.width) * size_t(spec.height));
+        field.h = largeVector<float>(size_t(spec.width) * size_t(spec.height));
         return nc;
       },
       [&](int y0, int y1, const float* rows) {

@@ -1,5 +1,6 @@
 #include "core/normalmap_io.h"
 
+#include "core/huge_pages.h"
 #include "core/image_io.h"
 
 #include <tbb/parallel_for.h>
@@ -25,7 +26,7 @@ GradientField readNormalMapGradients(const std::string& path, float strength, Co
                            ", but a normal map has 3 (RGB); is it a height image?");
         w = spec.width;
         h = spec.height;
-        g = {w, h, std::vector<float>(size_t(w) * size_t(h)), std::vector<float>(size_t(w) * size_t(h))};
+        g = {w, h, largeVector<float>(size_t(w) * size_t(h)), largeVector<float>(size_t(w) * size_t(h))};
         offCount.assign(size_t(h), 0);
         firstOff.assign(size_t(h), -1);
         firstNonFinite.assign(size_t(h), -1);

@@ -1,5 +1,7 @@
 #include "gpu/heights_pass.h"
 
+#include "core/huge_pages.h"
+
 #include "heights.h"
 #include "shared.h"
 
@@ -249,12 +251,12 @@ void warmHeightsPipelines(const Context& ctx, HeightsPass& pass, Wrap wrap) {
   integrateHeightsGpu(ctx, pass, flat, wrap);
 }
 
-std::vector<float> integrateHeightsGpu(const Context& ctx, HeightsPass& pass, const GradientField& g, Wrap wrap,
-                                       HeightsStats* stats, const MultigridSchedule& schedule) {
+void integrateHeightsGpu(const Context& ctx, HeightsPass& pass, const GradientField& g, Wrap wrap,
+                         const std::function<void(const float* u)>& use, HeightsStats* stats,
+                         const MultigridSchedule& schedule) {
   HeightsSolve solve;
   GpuTimer timer;
   createHeightsSolve(ctx, pass, solve, g.width, g.height, wrap);
-  std::vector<float> u;
   try {
     createGpuTimer(ctx, timer, 1);
     HeightsStats local;
@@ -273,9 +275,7 @@ std::vector<float> integrateHeightsGpu(const Context& ctx, HeightsPass& pass, co
 
     t0 = std::chrono::steady_clock::now();
     invalidateBuffer(ctx, solve.u);
-    const float* level0 = static_cast<const float*>(solve.u.mapped);
-    u.assign(level0, level0 + size_t(g.width) * g.height);
-    removeMean(u);
+    use(static_cast<const float*>(solve.u.mapped));
     local.downloadMs = msSince(t0);
     if (stats) *stats = local;
   } catch (...) {
@@ -285,6 +285,19 @@ std::vector<float> integrateHeightsGpu(const Context& ctx, HeightsPass& pass, co
   }
   destroyGpuTimer(ctx, timer);
   destroyHeightsSolve(ctx, pass, solve);
+}
+
+std::vector<float> integrateHeightsGpu(const Context& ctx, HeightsPass& pass, const GradientField& g, Wrap wrap,
+                                       HeightsStats* stats, const MultigridSchedule& schedule) {
+  std::vector<float> u;
+  integrateHeightsGpu(
+      ctx, pass, g, wrap,
+      [&](const float* level0) {
+        u = largeVector<float>(size_t(g.width) * g.height);
+        std::copy(level0, level0 + u.size(), u.begin());
+        removeMean(u);
+      },
+      stats, schedule);
   return u;
 }
 

@@ -8,6 +8,7 @@
 #include "heights.h"
 
 #include <array>
+#include <functional>
 #include <map>
 #include <tuple>
 
@@ -58,12 +59,17 @@ void recordHeightsStep(VkCommandBuffer cmd, const Context& ctx, HeightsPass& pas
 struct HeightsStats {
   double solveMs = 0;  // GPU time of the solve (timestamp queries)
   double uploadMs = 0; // host: right-hand side into mapped memory
-  double downloadMs = 0; // host: heights out of mapped memory
+  double downloadMs = 0; // host: what `use` does with the mapped heights (the copy, for the vector form)
   int dispatches = 0;
 };
 
 // The whole GPU path: gradients → f (on the host, as the reference) → u, mean removed.
 std::vector<float> integrateHeightsGpu(const Context& ctx, HeightsPass& pass, const GradientField& g, Wrap wrap,
                                        HeightsStats* stats = nullptr, const MultigridSchedule& schedule = {});
+// The same, handing level 0 of u (g.width × g.height floats, mean not removed) to `use` where it
+// lies in mapped memory, so that a caller that only scales and writes it needs no copy.
+void integrateHeightsGpu(const Context& ctx, HeightsPass& pass, const GradientField& g, Wrap wrap,
+                         const std::function<void(const float* u)>& use, HeightsStats* stats = nullptr,
+                         const MultigridSchedule& schedule = {});
 
 } // namespace vkdemo

@@ -1,5 +1,6 @@
 #include "gpu/resources.h"
 
+#include "core/huge_pages.h"
 #include "gpu/embedded_shaders.h"
 
 #include <algorithm>
@@ -55,7 +56,12 @@ void createBuffer(const Context& ctx, Buffer& buffer, VkDeviceSize size, VkBuffe
   buffer.memory = allocate(ctx, req, required, preferred, &buffer.memoryFlags);
   buffer.size = size;
   VK_CHECK(vkBindBufferMemory(ctx.device, buffer.buffer, buffer.memory, 0));
-  if (use != MemoryUse::DeviceOnly) VK_CHECK(vkMapMemory(ctx.device, buffer.memory, 0, VK_WHOLE_SIZE, 0, &buffer.mapped));
+  if (use != MemoryUse::DeviceOnly) {
+    VK_CHECK(vkMapMemory(ctx.device, buffer.memory, 0, VK_WHOLE_SIZE, 0, &buffer.mapped));
+    // Where the mapping is ordinary host memory (lavapipe, integrated GPUs) nothing has touched
+    // it yet; on a device's own memory the hint is refused.
+    adviseHugePages(buffer.mapped, size_t(size));
+  }
 }
 
 void destroyBuffer(const Context& ctx, Buffer& buffer) {
