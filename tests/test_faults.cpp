@@ -167,6 +167,25 @@ TEST(HostileImages, ExrAttributeSizesAreCheckedAgainstTheFile) {
   expectOneLineFailure(r, "claims.exr: not a valid OpenEXR file (attribute 'capDate' claims 2020175872 bytes", "claims.exr");
 }
 
+// OpenImageIO 2.4's DPX reader allocates what the header claims inside open() (2.8 GB for this
+// fuzzed file), before any size can be checked: DPX is refused by its magic number, either byte
+// order, for heights and normal maps alike.
+TEST(HostileImages, DpxIsRefusedBeforeItsReaderAllocates) {
+  TempDir dir;
+  const std::string input = readWhole(std::string(VKDEMO_SOURCE_DIR) + "/tests/fuzz/image/corpus/dpx-claims-2gb");
+  std::string swapped = input.substr(1);
+  ASSERT_EQ(swapped.substr(0, 4), "XPDS"); // little-endian; big-endian files begin "SDPX"
+  swapped.replace(0, 4, "SDPX");
+  writeBytes(dir.path("claims.dpx"), input.substr(1)); // the fuzzer's first byte picks the extension
+  writeBytes(dir.path("swapped.dpx"), swapped);
+  for (const char* file : {"claims.dpx", "swapped.dpx"})
+    for (const char* command : {"normals", "heights"}) {
+      FaultRun r = runVkdemoWith({command, dir.path(file), "-o", dir.path("out.png"), "--cpu"}, {.timeoutSeconds = 30});
+      expectOneLineFailure(r, std::string(file) + ": DPX files are not read (convert to PNG, TIFF or EXR)", file);
+      EXPECT_FALSE(std::filesystem::exists(dir.path("out.png"))) << file;
+    }
+}
+
 // `vkdemo heights` reads normal maps through the same checks and limits as `normals` reads heights.
 TEST(HostileImages, NormalMapsForHeightsAreCheckedBeforeDecoding) {
   TempDir dir;
