@@ -369,7 +369,9 @@ TEST(GltfLoad, BadFilesAreRefusedWithOneLine) {
       std::printf("%-20s -> %s\n", c.name.c_str(), message.c_str());
       EXPECT_EQ(message.rfind(dir.path(c.name), 0), 0u) << "names the file: " << message;
       EXPECT_EQ(message.find('\n'), std::string::npos) << message;
-      if (!c.expect.empty()) EXPECT_NE(message.find(c.expect), std::string::npos) << c.name << ": " << message;
+      if (!c.expect.empty()) {
+        EXPECT_NE(message.find(c.expect), std::string::npos) << c.name << ": " << message;
+      }
     }
   }
 }

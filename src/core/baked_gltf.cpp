@@ -1,5 +1,6 @@
 #include "core/baked_gltf.h"
 
+#include "core/gltf_tangents.h"
 #include "core/image_io.h"
 
 #include <tiny_gltf.h>
@@ -126,19 +127,12 @@ tinygltf::Model meshModel(const Mesh& low) {
   return model;
 }
 
-std::unique_ptr<OutputFile> writeGlb(const std::string& path, const tinygltf::Model& model) {
-  std::ostringstream stream;
-  tinygltf::TinyGLTF writer;
-  if (!writer.WriteGltfSceneToStream(&model, stream, false, true)) throw InputError(path + ": cannot encode the glTF");
-  const std::string bytes = stream.str();
-  auto file = std::make_unique<OutputFile>(path);
-  file->pwrite(bytes.data(), bytes.size(), 0);
-  return file;
-}
-
 } // namespace
 
-void writeMeshGlb(const std::string& path, const Mesh& mesh) { writeGlb(path, meshModel(mesh))->commit(); }
+void writeMeshGlb(const std::string& path, const Mesh& mesh) {
+  tinygltf::Model model = meshModel(mesh);
+  writeGltfModel(model, path);
+}
 
 BakedGltfFile::BakedGltfFile(const std::string& path, const Mesh& low, const BakeResult& bake,
                              const std::vector<float>& heights, float heightScale) {
@@ -168,7 +162,8 @@ BakedGltfFile::BakedGltfFile(const std::string& path, const Mesh& low, const Bak
     extras[kHeightExtrasKey] = tinygltf::Value(height);
     material.extras = tinygltf::Value(extras);
   }
-  file_ = writeGlb(path, model);
+  auto files = writeGltfModelUncommitted(model, path); // a .glb: one file
+  file_ = std::move(files.front());
 }
 
 } // namespace vkdemo

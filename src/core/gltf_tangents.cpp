@@ -396,7 +396,7 @@ void checkGltfOutputPath(const std::string& path) {
   if (!std::filesystem::is_directory(dir, ec)) throw InputError(path + ": folder " + dir.string() + " does not exist");
 }
 
-void writeGltfModel(tinygltf::Model& model, const std::string& path) {
+std::vector<std::unique_ptr<OutputFile>> writeGltfModelUncommitted(tinygltf::Model& model, const std::string& path) {
   checkGltfOutputPath(path);
   const std::filesystem::path p(path);
   const std::string ext = p.extension().string();
@@ -424,19 +424,17 @@ void writeGltfModel(tinygltf::Model& model, const std::string& path) {
   const std::vector<unsigned char>& data = model.buffers.empty() ? bin : model.buffers[0].data;
   if (!data.empty()) json["buffers"][0]["byteLength"] = data.size();
   const std::string binName = p.stem().string() + ".bin";
+  std::vector<std::unique_ptr<OutputFile>> files;
   if (ext == ".gltf") {
     if (!data.empty()) json["buffers"][0]["uri"] = binName;
     const std::string text = json.dump(2) + "\n";
-    std::unique_ptr<OutputFile> binFile;
     if (!data.empty()) {
-      binFile = std::make_unique<OutputFile>((dir / binName).string());
-      writeAll(*binFile, data.data(), data.size());
+      files.push_back(std::make_unique<OutputFile>((dir / binName).string()));
+      writeAll(*files.back(), data.data(), data.size());
     }
-    OutputFile out(path);
-    writeAll(out, text.data(), text.size());
-    if (binFile) binFile->commit();
-    out.commit();
-    return;
+    files.push_back(std::make_unique<OutputFile>(path));
+    writeAll(*files.back(), text.data(), text.size());
+    return files;
   }
   // The .glb container (glTF §4.4): header, JSON chunk padded with spaces, BIN chunk (the
   // buffer is a multiple of 4 bytes already, pack() saw to it).
@@ -445,7 +443,8 @@ void writeGltfModel(tinygltf::Model& model, const std::string& path) {
   const uint32_t total = uint32_t(12 + 8 + text.size() + (data.empty() ? 0 : 8 + data.size()));
   if (12 + 8 + text.size() + (data.empty() ? 0 : 8 + data.size()) > UINT32_MAX)
     throw InputError(path + ": more than 4 GiB, which a .glb cannot hold (write .gltf)");
-  OutputFile out(path);
+  files.push_back(std::make_unique<OutputFile>(path));
+  OutputFile& out = *files.back();
   const uint32_t header[5] = {0x46546C67, 2, total, uint32_t(text.size()), 0x4E4F534A}; // "glTF", version, length; JSON
   writeAll(out, header, sizeof header);
   writeAll(out, text.data(), text.size());
@@ -454,7 +453,11 @@ void writeGltfModel(tinygltf::Model& model, const std::string& path) {
     writeAll(out, chunk, sizeof chunk);
     writeAll(out, data.data(), data.size());
   }
-  out.commit();
+  return files;
+}
+
+void writeGltfModel(tinygltf::Model& model, const std::string& path) {
+  for (auto& file : writeGltfModelUncommitted(model, path)) file->commit();
 }
 
 } // namespace vkdemo

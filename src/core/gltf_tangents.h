@@ -2,11 +2,13 @@
 // into a tinygltf::Model, TANGENT added to the triangle primitives, written back as .glb or
 // .gltf + .bin with everything else as it was.
 #pragma once
+#include "core/output_file.h"
 #include "core/tangents.h"
 
 #include <tiny_gltf.h>
 
 #include <cstddef>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -47,6 +49,10 @@ GltfTangentReport addTangents(tinygltf::Model& model, TangentMethod method, bool
 // an extension (Draco, meshopt, GPU instancing) whose references into the buffers vkdemo cannot
 // rewrite.
 void writeGltfModel(tinygltf::Model& model, const std::string& path);
+// The same files, complete under their temporary names but not yet renamed: commit them in order
+// (a .gltf's .bin before the .gltf), for a file that must appear together with others; dropped,
+// they are removed.
+std::vector<std::unique_ptr<OutputFile>> writeGltfModelUncommitted(tinygltf::Model& model, const std::string& path);
 // The checks of writeGltfModel that need no model (extension, folder), to fail before any work.
 void checkGltfOutputPath(const std::string& path);
 
