@@ -97,17 +97,18 @@ void main() {
   vec4 baseColor = material.baseColorFactor * sampleSet(baseColorMap, material.texCoords0.x);
   if (int(material.alpha.x) == ALPHA_MASK && baseColor.a < material.alpha.y) discard;
 
-  vec3 texel = sampleSet(normalMap, material.texCoords0.z).rgb;
+  // rgb: the direction; a: the mean normal's length over the texel's footprint (mips.comp).
+  vec4 texel = sampleSet(normalMap, material.texCoords0.z);
   vec3 normalTs;
   if (MODE == MODE_DIFFUSE) normalTs = vec3(0.0, 0.0, 1.0);
   else if (MODE == MODE_BUMP) normalTs = bumpNormal(uv, dx, dy);
-  else normalTs = normalize((2.0 * texel - 1.0) * vec3(material.pbr.zz, 1.0)); // SPEC.md §1 decode, glTF scale
+  else normalTs = normalize((2.0 * texel.rgb - 1.0) * vec3(material.pbr.zz, 1.0)); // SPEC.md §1 decode, glTF scale
   vec3 shadingN = normalize(tbn * normalTs);
 
   int channel = int(frame.debug.x);
   if (channel != DEBUG_NONE) {
     float h = textureGrad(heightMap, uv, dx, dy).r;
-    outColor = debugColor(channel, shadingN, n, normalize(t), normalize(b), w, uv, texel, h);
+    outColor = debugColor(channel, shadingN, n, normalize(t), normalize(b), w, uv, texel.rgb, h);
     return;
   }
 
@@ -116,6 +117,10 @@ void main() {
   s.baseColor = baseColor.rgb;
   s.metallic = clamp(material.pbr.x * mr.b, 0.0, 1.0);
   s.roughness = clamp(material.pbr.y * mr.g, 0.03, 1.0);
+  // Specular anti-aliasing in every mode that shades with the relief's normals. Bump takes its
+  // normal from the heights, not the normal map, but the map is the same relief's (the built-in
+  // material's is made from those very heights), so its mean length measures the same spread.
+  if (MODE != MODE_DIFFUSE && frame.relief.y > 0.5) s.roughness = toksvigRoughness(s.roughness, texel.a, material.pbr.z);
   s.occlusion = mix(1.0, sampleSet(occlusionMap, material.texCoords0.w).r, material.pbr.w);
   s.emissive = material.emissive.rgb * sampleSet(emissiveMap, material.texCoords1.x).rgb;
 

@@ -119,6 +119,7 @@ struct FrameUniforms {
   vec4 lightDir;   // xyz: unit vector toward the light (world)
   vec4 lightColor; // rgb: illuminance of the directional light (its radiance × solid angle); w: environment intensity
   // x: relief depth D in world units (the surface is the mesh moved by D·(h − 1) along N),
+  // y: 1 = specular anti-aliasing from the normal map's mean length (Toksvig), 0 = off,
   // w: smallest view/light cosine steep, pom and shadows divide by (kMinViewCosine)
   vec4 relief;
   vec4 layers;     // x, y: min and max layers (steep, pom); z: 1 = pom self-shadowing

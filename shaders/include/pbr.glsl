@@ -13,6 +13,28 @@ struct SurfacePbr {
   vec3 emissive;
 };
 
+// Specular anti-aliasing (Toksvig 2005, "Mipmapping Normal Maps", J. Graphics Tools 10(3)).
+// Where a mip level averages normals that differ, the mean n̄ is shorter than 1; Toksvig reads
+// the spread from its length: for normals spread like a Gaussian of angular variance σ² around
+// their mean, |n̄| ≈ 1 / (1 + σ²), so σ² = (1 − |n̄|) / |n̄|. The lobe seen through the pixel is
+// the BRDF's lobe convolved with that spread, and variances add (Toksvig's s' = s / (1 + s σ²)
+// for Blinn-Phong of exponent s, whose angular variance is 1/s). In Beckmann terms (GGX's
+// match near its peak; s = 2/α² − 2, Walter et al. 2007) a lobe's slope variance is α²/2, which
+// gives α'² = α² + 2σ² (also Hery et al. 2014, "Geometry into Shading", eq. 3). Measured against
+// a supersampled far view of the cobbles (tests/test_specular_aa.cpp, README), half of that,
+// α'² = α² + σ², is closer: at 20° above the slab 2σ² made the error 0.87× and bump's 1.36×
+// that without anti-aliasing, σ² 0.36× and 0.67×; at 35° both do about 0.3×. Two reasons push
+// the same way: trilinear filtering picks its level from the footprint's long axis, so at
+// grazing angles each level averages more normals than the pixel covers, and the cobbles' normals
+// are not Gaussian (flat tops, steep edges: the edges shorten n̄ more than they widen the peak).
+// `slopeScale`: the normal map's XY scale (glTF normalTexture.scale), which scales the slopes.
+// At level 0 |n̄| = 1 (the mips store it in alpha, mips.comp), so this changes nothing there.
+float toksvigRoughness(float roughness, float meanLength, float slopeScale) {
+  float variance = (1.0 - meanLength) / max(meanLength, 1e-3) * slopeScale * slopeScale;
+  float alpha = roughness * roughness;
+  return sqrt(sqrt(min(alpha * alpha + variance, 1.0)));
+}
+
 vec3 fresnelSchlick(vec3 f0, float vDotH) { return f0 + (1.0 - f0) * pow(clamp(1.0 - vDotH, 0.0, 1.0), 5.0); }
 
 float distributionGgx(float nDotH, float alpha) {

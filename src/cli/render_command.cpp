@@ -86,6 +86,11 @@ void addRenderOptions(CLI::App& app, RenderOptions& o) {
       ->expected(2)
       ->check(numberIn({.lo = 1, .hi = 256, .integer = true}));
   app.add_flag("--shadows", o.settings.shadows, "pom: self-shadowing by marching the relief toward the light");
+  app.add_option("--specular-aa", o.specularAa,
+                 "on | off: widen the highlight where the normal map is minified, by the spread of the normals each "
+                 "mip level averages (Toksvig), so distant relief does not sparkle")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"on", "off"}));
   app.add_option("--tess-level", o.settings.tessLevel, "displacement: fixed tessellation level (default: adaptive)")
       ->check(numberIn({1, 64}));
   app.add_option("--edge-px", o.settings.edgePx, "displacement, adaptive: target edge length in pixels")
@@ -130,6 +135,7 @@ void resolveRenderOptions(RenderOptions& o, uint32_t& width, uint32_t& height) {
   // A normal map is right only under the transform that made it: MikkTSpace's bakers invert the
   // interpolated frame; the seed's method is shaded with its own re-orthogonalised one.
   o.settings.seedFrame = o.tangents == "average";
+  o.settings.specularAntiAliasing = o.specularAa == "on";
   if (!o.heightFile.empty() && o.model.empty())
     throw std::runtime_error("--height " + o.heightFile + ": only with --model (the built-in scene has its own heights)");
   if (!o.model.empty() && o.heightFile.empty() && !o.modeGiven) o.mode = "normal";

@@ -3,6 +3,8 @@
 #include "shared.h"
 
 #include <algorithm>
+#include <array>
+#include <utility>
 
 namespace vkdemo {
 namespace {
@@ -39,11 +41,13 @@ void createMipGenerator(const Context& ctx, MipGenerator& gen, uint32_t levels) 
   layoutInfo.pSetLayouts = &gen.setLayout;
   VK_CHECK(vkCreatePipelineLayout(ctx.device, &layoutInfo, nullptr, &gen.layout));
   gen.module = loadShader(ctx, "mips.comp");
-  for (int encode : {0, 1}) {
-    VkSpecializationMapEntry entry{0, 0, sizeof(int32_t)};
-    int32_t value = encode;
-    VkSpecializationInfo spec{1, &entry, sizeof(value), &value};
-    (encode ? gen.srgb : gen.linear) = createComputePipeline(ctx, gen.module, gen.layout, &spec);
+  // Specialisation (ENCODE_SRGB, NORMAL_MAP) per pipeline.
+  const std::pair<VkPipeline*, std::array<int32_t, 2>> variants[3] = {
+      {&gen.linear, {0, 0}}, {&gen.srgb, {1, 0}}, {&gen.normal, {0, 1}}};
+  for (const auto& [pipeline, values] : variants) {
+    VkSpecializationMapEntry entries[2] = {{0, 0, sizeof(int32_t)}, {1, sizeof(int32_t), sizeof(int32_t)}};
+    VkSpecializationInfo spec{2, entries, sizeof(values), values.data()};
+    *pipeline = createComputePipeline(ctx, gen.module, gen.layout, &spec);
   }
   VkSamplerCreateInfo sampler{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
   sampler.maxLod = VK_LOD_CLAMP_NONE;
@@ -65,13 +69,15 @@ void destroyMipGenerator(const Context& ctx, MipGenerator& gen) {
   vkDestroySampler(ctx.device, gen.sampler, nullptr);
   vkDestroyPipeline(ctx.device, gen.linear, nullptr);
   vkDestroyPipeline(ctx.device, gen.srgb, nullptr);
+  vkDestroyPipeline(ctx.device, gen.normal, nullptr);
   vkDestroyShaderModule(ctx.device, gen.module, nullptr);
   vkDestroyPipelineLayout(ctx.device, gen.layout, nullptr);
   vkDestroyDescriptorSetLayout(ctx.device, gen.setLayout, nullptr);
   gen = {};
 }
 
-void recordMips(VkCommandBuffer cmd, const Context& ctx, MipGenerator& gen, const Image& image, VkPipelineStageFlags2 readers) {
+void recordMips(VkCommandBuffer cmd, const Context& ctx, MipGenerator& gen, const Image& image, VkPipelineStageFlags2 readers,
+                MipContent content) {
   const VkFormat storage = mipStorageFormat(ctx, image.format);
   if (storage == VK_FORMAT_UNDEFINED || image.mipLevels - 1 > gen.setsLeft) {
     generateMips(cmd, image, readers);
@@ -85,7 +91,8 @@ void recordMips(VkCommandBuffer cmd, const Context& ctx, MipGenerator& gen, cons
     imageBarrier(cmd, image.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL,
                  VK_PIPELINE_STAGE_2_NONE, VK_ACCESS_2_NONE, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
                  VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, 1, image.mipLevels - 1);
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, storage != image.format ? gen.srgb : gen.linear);
+  const VkPipeline pipeline = content == MipContent::NormalMap ? gen.normal : storage != image.format ? gen.srgb : gen.linear;
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
   uint32_t w = image.width, h = image.height;
   for (uint32_t level = 1; level < image.mipLevels; ++level) {
     w = std::max(1u, w / 2);

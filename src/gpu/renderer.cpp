@@ -62,7 +62,7 @@ shader::FrameUniforms frameUniforms(const RenderSettings& s, VkExtent2D viewSize
   u.cameraPos = glm::vec4(cameraPosition(s.view), 1.0f);
   u.lightDir = glm::vec4(directionFromAngles(s.view.light.x, s.view.light.y), 0.0f);
   u.lightColor = glm::vec4(glm::vec3(s.lightIntensity), s.environmentIntensity);
-  u.relief = glm::vec4(s.heightScale, 0.0f, 0.0f, kMinViewCosine);
+  u.relief = glm::vec4(s.heightScale, s.specularAntiAliasing ? 1.0f : 0.0f, 0.0f, kMinViewCosine);
   u.layers = glm::vec4(s.layers.x, s.layers.y, s.shadows ? 1.0f : 0.0f, 0.0f);
   u.tess = glm::vec4(s.tessLevel, s.edgePx, maxLevel,
                      2.0f * std::tan(glm::radians(s.view.fovYDeg) * 0.5f) / float(viewSize.height));
@@ -130,10 +130,11 @@ struct SceneStaging {
   }
 };
 
-// A texture to make: which image, and how its texels are read.
+// A texture to make: which image, how its texels are read, and how its mips are made.
 struct TextureKey {
   int image;
   bool srgb;
+  MipContent content = MipContent::Values;
   auto operator<=>(const TextureKey&) const = default;
 };
 
@@ -187,13 +188,18 @@ void fillScene(const Context& ctx, SceneGpu& gpu, const Scene& scene, float heig
   const VkFormat heightFormat = heightTextureFormat(ctx);
   const bool deepColour = canUse16BitColour(ctx);
   // Each texture: its image, and the staging buffer holding level 0.
-  std::vector<std::pair<size_t, size_t>> uploads; // (texture index, staging index)
-  auto newTexture = [&](uint32_t w, uint32_t h, VkFormat format, size_t bytes) -> void* {
+  struct Upload {
+    size_t texture, staging;
+    MipContent content;
+  };
+  std::vector<Upload> uploads;
+  auto newTexture = [&](uint32_t w, uint32_t h, VkFormat format, size_t bytes,
+                        MipContent content = MipContent::Values) -> void* {
     gpu.textures.emplace_back();
     createImage(ctx, gpu.textures.back(), w, h, format, usage | mipImageUsage(ctx, format), mipLevelsFor(w, h),
                 mipImageFlags(ctx, format));
     Buffer& b = stage.add(bytes);
-    uploads.push_back({gpu.textures.size() - 1, stage.buffers.size() - 1});
+    uploads.push_back({gpu.textures.size() - 1, stage.buffers.size() - 1, content});
     return b.mapped;
   };
 
@@ -208,24 +214,30 @@ void fillScene(const Context& ctx, SceneGpu& gpu, const Scene& scene, float heig
   }
 
   std::map<TextureKey, int> made;
-  auto colourTexture = [&](int imageIndex, bool srgb) -> int {
-    TextureKey key{imageIndex, srgb};
+  auto colourTexture = [&](int imageIndex, bool srgb, MipContent content = MipContent::Values) -> int {
+    TextureKey key{imageIndex, srgb, content};
     if (auto it = made.find(key); it != made.end()) return it->second;
     const SceneImage& img = scene.images.at(size_t(imageIndex));
     if (img.rgba.empty()) throw std::runtime_error(img.name + ": has no colour pixels");
     const size_t texels = size_t(img.width) * size_t(img.height);
     const bool deep = img.bits == 16 && !srgb && deepColour;
     if (deep) {
-      auto* dst = static_cast<uint16_t*>(newTexture(uint32_t(img.width), uint32_t(img.height), VK_FORMAT_R16G16B16A16_UNORM, texels * 8));
+      auto* dst = static_cast<uint16_t*>(
+          newTexture(uint32_t(img.width), uint32_t(img.height), VK_FORMAT_R16G16B16A16_UNORM, texels * 8, content));
       std::memcpy(dst, img.rgba.data(), texels * 8);
+      // glTF gives a normal texture's alpha no meaning; here it is the unit normal's length.
+      if (content == MipContent::NormalMap)
+        for (size_t i = 0; i < texels; ++i) dst[i * 4 + 3] = 65535;
     } else {
       auto* dst = static_cast<uint8_t*>(newTexture(uint32_t(img.width), uint32_t(img.height),
-                                                   srgb ? VK_FORMAT_R8G8B8A8_SRGB : VK_FORMAT_R8G8B8A8_UNORM, texels * 4));
+                                                   srgb ? VK_FORMAT_R8G8B8A8_SRGB : VK_FORMAT_R8G8B8A8_UNORM, texels * 4, content));
       const int shift = img.bits == 16 ? 8 : 0;
       for (size_t i = 0; i < texels * 4; ++i) {
         // 16 → 8 bits rounds to nearest (v·255/65535 = (v + 128) / 257 for the top byte).
         dst[i] = shift ? uint8_t((uint32_t(img.rgba[i]) * 255u + 32767u) / 65535u) : uint8_t(img.rgba[i]);
       }
+      if (content == MipContent::NormalMap)
+        for (size_t i = 0; i < texels; ++i) dst[i * 4 + 3] = 255;
     }
     made[key] = int(gpu.textures.size() - 1);
     return made[key];
@@ -249,7 +261,7 @@ void fillScene(const Context& ctx, SceneGpu& gpu, const Scene& scene, float heig
     const SceneImage& img = scene.images.at(size_t(imageIndex));
     gpu.normalStrength = strengthFromDepth(heightScale, img.width, worldUnitsPerUv);
     auto* dst = static_cast<uint8_t*>(newTexture(uint32_t(img.width), uint32_t(img.height), VK_FORMAT_R8G8B8A8_UNORM,
-                                                 size_t(img.width) * size_t(img.height) * 4));
+                                                 size_t(img.width) * size_t(img.height) * 4, MipContent::NormalMap));
     kernelMs += normalsFromHeights(ctx, normalPass, img, gpu.normalStrength, dst);
     gpu.heightNormals.push_back({int(gpu.textures.size() - 1), imageIndex, worldUnitsPerUv});
     return int(gpu.textures.size() - 1);
@@ -312,7 +324,9 @@ void fillScene(const Context& ctx, SceneGpu& gpu, const Scene& scene, float heig
       tex[MATERIAL_BINDING_NORMAL] = {normalFromHeight(m.height.image, float(area / std::max(weight, 1.0)), kernelMs),
                                       sampler(m.height)};
     } else {
-      tex[MATERIAL_BINDING_NORMAL] = colour(m.normal, false, kFlatNormal);
+      tex[MATERIAL_BINDING_NORMAL] = m.normal.present() ? Binding{colourTexture(m.normal.image, false, MipContent::NormalMap),
+                                                                  sampler(m.normal)}
+                                                        : Binding{kFlatNormal, 0};
     }
     if (drawn[i] && !hasHeight) gpu.hasRelief = false;
     materialTextures.push_back(tex);
@@ -345,8 +359,8 @@ void fillScene(const Context& ctx, SceneGpu& gpu, const Scene& scene, float heig
   VkCommandBuffer cmd = beginOneShot(ctx);
   resetGpuTimer(cmd, stage.timer);
   uint32_t pass = timePassBegin(cmd, stage.timer);
-  for (auto [texture, buffer] : uploads) copyBufferToLevel0(cmd, stage.buffers[buffer], gpu.textures[texture]);
-  for (auto [texture, buffer] : uploads) recordMips(cmd, ctx, stage.mips, gpu.textures[texture], textureReaders(ctx));
+  for (const Upload& u : uploads) copyBufferToLevel0(cmd, stage.buffers[u.staging], gpu.textures[u.texture]);
+  for (const Upload& u : uploads) recordMips(cmd, ctx, stage.mips, gpu.textures[u.texture], textureReaders(ctx), u.content);
   timePassEnd(cmd, stage.timer, pass);
   submitAndWait(ctx, cmd);
   gpu.uploadMs = readGpuTimes(ctx, stage.timer)[0];
@@ -453,7 +467,7 @@ void remakeNormalMaps(const Context& ctx, SceneGpu& gpu, const Scene& scene, flo
     region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     region.imageExtent = {texture.width, texture.height, 1};
     vkCmdCopyBufferToImage(cmd, stage.buffers[i].buffer, texture.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
-    recordMips(cmd, ctx, stage.mips, texture, textureReaders(ctx));
+    recordMips(cmd, ctx, stage.mips, texture, textureReaders(ctx), MipContent::NormalMap);
   }
   submitAndWait(ctx, cmd);
   gpu.normalMapMs = kernelMs;

@@ -47,6 +47,8 @@ struct RenderSettings {
   // rather than the interpolated one MikkTSpace's bakers invert (file and MikkTSpace tangents).
   bool seedFrame = false;
   bool wireframe = false; // polygon edges only, on a renderer made with wireframe pipelines
+  // Roughness widened by the spread of the normals a minified normal map averages (Toksvig).
+  bool specularAntiAliasing = true;
 };
 
 struct GpuMesh {
