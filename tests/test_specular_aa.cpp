@@ -226,7 +226,7 @@ TEST_F(SpecularAaTest, FarViewIsCloserToTheSupersampledReference) {
     errOff /= double(n);
     errOnToOn /= double(n);
     errOffToOn /= double(n);
-    std::printf("elevation %g, %-9s far view %ux%u against 4x supersampled (reference without | with specular AA): "
+    std::printf("elevation %g, %-9s far view %ux%u against 8x8 supersampled (reference without | with specular AA): "
                 "with specular AA %.3f | %.3f /255, without %.3f | %.3f /255, ratio %.2f\n",
                 elevation, toString(mode), kN, kN, errOn, errOnToOn, errOff, errOffToOn, errOn / errOff);
     EXPECT_LT(errOn, 0.8 * errOff) << toString(mode);
