@@ -10,7 +10,7 @@ M=[
  ("interpolated frame: B = cross(N,T) without w","shaders/scene.frag.glsl","    b = w * cross(inNormal, inTangent.xyz);","    b = cross(inNormal, inTangent.xyz);","TechniqueTest.Shading*"),
  ("POM without its final linear refinement","shaders/include/pom.glsl","  if (!refine) return ReliefHit(cur, curDepth);","  return ReliefHit(cur, curDepth);","TechniqueTest.Each*"),
  ("every patch edge gets the patch's max level","shaders/displace.tesc.glsl","    gl_TessLevelOuter[0] = e0;\n    gl_TessLevelOuter[1] = e1;\n    gl_TessLevelOuter[2] = e2;","    gl_TessLevelOuter[0] = gl_TessLevelOuter[1] = gl_TessLevelOuter[2] = max(e0, max(e1, e2));","RenderTest.DisplacementCovers*"),
- ("normal decode without 2c-1","shaders/scene.frag.glsl","normalize((2.0 * texel - 1.0) * vec3","normalize((texel) * vec3","TechniqueTest.Shading*"),
+ ("normal decode without 2c-1","shaders/scene.frag.glsl","normalize((2.0 * texel.rgb - 1.0) * vec3","normalize((texel.rgb) * vec3","TechniqueTest.Shading*"),
  ("T and B swapped in the tangent-to-world matrix","shaders/scene.frag.glsl","mat3 tbn = mat3(t, b, tn);","mat3 tbn = mat3(b, t, tn);","TechniqueTest.Shading*"),
  ("world-to-tangent without the transpose","shaders/scene.frag.glsl","mat3 toTangent = transpose(mat3(normalize(t), normalize(b), n));","mat3 toTangent = mat3(normalize(t), normalize(b), n);","TechniqueTest.Each*"),
  ("tangentToUv without the t flip","shaders/include/relief.glsl","return vec2(t.x, -t.y) / worldPerUv();","return vec2(t.x, t.y) / worldPerUv();","TechniqueTest.Each*"),
@@ -25,6 +25,13 @@ M=[
  ("Smith visibility 1/s instead of 0.5/s","shaders/include/pbr.glsl","return s > 0.0 ? 0.5 / s : 0.0;","return s > 0.0 ? 1.0 / s : 0.0;","LightingTest.*"),
  ("height LOD one texel per vertex (the old choice)","shaders/displace.tese.glsl","return max(log2(texelsPerVertex) - 1.0, 0.0);","return max(log2(texelsPerVertex), 0.0);","TechniqueTest.Each*"),
  ("frustum cull ignores the displacement (corners only)","shaders/displace.tesc.glsl","inWorldPos[i] - normalize(inNormal[i]) * frame.relief.x","inWorldPos[i]","RenderTest.DisplacementCovers*"),
+ ("normal-map mips: mean not renormalised","shaders/mips.comp.glsl","vec4(0.5 * m / len + 0.5, len)","vec4(0.5 * m + 0.5, len)","SpecularAaTest.*"),
+ ("normal-map mips: length 1 instead of |n|","shaders/mips.comp.glsl","vec4(0.5 * m / len + 0.5, len)","vec4(0.5 * m / len + 0.5, 1.0)","SpecularAaTest.*"),
+ ("normal-map mips: the children's lengths ignored","shaders/mips.comp.glsl","n * (c.a / len)","n / len","SpecularAaTest.*"),
+ ("Toksvig at level 0 too: |n| from the filtered rgb","shaders/scene.frag.glsl","toksvigRoughness(s.roughness, texel.a, material.pbr.z)","toksvigRoughness(s.roughness, length(2.0 * texel.rgb - 1.0), material.pbr.z)","SpecularAaTest.*"),
+ ("Toksvig with 1 instead of |n|","shaders/include/pbr.glsl","float variance = (1.0 - meanLength)","float variance = (1.0 - 0.0 * meanLength)","SpecularAaTest.*"),
+ ("Toksvig on alpha instead of alpha squared","shaders/include/pbr.glsl","min(alpha * alpha + variance, 1.0)","min(alpha + variance, 1.0)","SpecularAaTest.*"),
+ ("bump left out of specular anti-aliasing","shaders/scene.frag.glsl","if (MODE != MODE_DIFFUSE && frame.relief.y > 0.5)","if (MODE != MODE_DIFFUSE && MODE != MODE_BUMP && frame.relief.y > 0.5)","SpecularAaTest.*"),
 ]
 only = sys.argv[1:]
 for idx,(name,f,old,new,flt) in enumerate(M):
