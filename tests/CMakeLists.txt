@@ -49,10 +49,25 @@ set(LAVAPIPE_ICD /usr/share/vulkan/icd.d/lvp_icd.${CMAKE_SYSTEM_PROCESSOR}.json)
 if(NOT EXISTS ${LAVAPIPE_ICD})
   list(GET LAVAPIPE_ICDS 0 LAVAPIPE_ICD)
 endif()
-set(TEST_ENV "VK_ICD_FILENAMES=${LAVAPIPE_ICD};XDG_RUNTIME_DIR=/tmp;VKDEMO_VALIDATE=1")
-gtest_discover_tests(vkdemo_tests
-  PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600
-  DISCOVERY_TIMEOUT 60)
+# The pipeline cache (src/gpu/pipeline_cache.h) in the build tree: tests neither read nor fill the
+# user's own, and a fresh build starts cold.
+set(TEST_ENV "VK_ICD_FILENAMES=${LAVAPIPE_ICD};XDG_RUNTIME_DIR=/tmp;VKDEMO_VALIDATE=1;VKDEMO_PIPELINE_CACHE=${CMAKE_BINARY_DIR}/pipeline-cache")
+if(VKDEMO_SANITIZE)
+  # One ctest test per GoogleTest test: .ci/run's sanitizer stage leaves out single heavy tests by name.
+  gtest_discover_tests(vkdemo_tests
+    PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600
+    DISCOVERY_TIMEOUT 60)
+else()
+  # One ctest test per suite, in one process (tests/add_suite_tests.cmake says why). A single test:
+  # build/tests/vkdemo_tests --gtest_filter=Suite.Name, with the environment above.
+  set(SUITE_TESTS_FILE ${CMAKE_CURRENT_BINARY_DIR}/vkdemo_suite_tests.cmake)
+  add_custom_command(TARGET vkdemo_tests POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -D TEST_EXECUTABLE=$<TARGET_FILE:vkdemo_tests> -D OUTPUT=${SUITE_TESTS_FILE}
+            -D WORKING_DIRECTORY=${CMAKE_CURRENT_BINARY_DIR} "-DTEST_ENV=${TEST_ENV}" -D TIMEOUT=1800
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/add_suite_tests.cmake
+    VERBATIM)
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${SUITE_TESTS_FILE})
+endif()
 
 # spirv-val on every module the build produced.
 get_property(spv_files GLOBAL PROPERTY VKDEMO_SPV_FILES)

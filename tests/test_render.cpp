@@ -279,29 +279,36 @@ TEST(RenderCli, ExrOutputIsLinear) {
 
 TEST(RenderCli, BadInputGivesOneLineAndFails) {
   TempDir dir;
-  const std::vector<std::vector<std::string>> cases = {
-      {"--mode", "shiny"},
-      {"--size", "0x0"},
-      {"--size", "20000x20000"},
-      {"--size", "big"},
-      {"--camera", "1"},
-      {"--camera", "1,2,3,4"},
-      {"--camera", "a,b,c"},
-      {"--camera", "0,95,3"},
-      {"--camera", "0,30,-1"},
-      {"--layers", "32,8"},
-      {"--light", "0"},
-      {"--no-tessellation", "--mode", "displacement"},
-      {"--no-tessellation", "--mode", "compare"},
-      {"--mode", "pom", "-o", dir.path("missing/x.png")},
+  struct Case {
+    std::vector<std::string> args;
+    std::string mentions; // what the line must say: the option, as the user wrote it
   };
-  for (auto args : cases) {
+  const std::vector<Case> cases = {
+      {{"--mode", "shiny"}, "--mode shiny: unknown mode (diffuse, normal, bump, parallax, steep, pom, displacement, compare)"},
+      {{"--size", "0x0"}, "--size 0x0"},
+      // Checked against the device by the command line: the renderer's own error names no option.
+      {{"--size", "20000x20000"}, "--size 20000x20000: beyond the device's limit of"},
+      {{"--size", "big"}, "--size big"},
+      {{"--camera", "1"}, "--camera"},
+      {{"--camera", "1,2,3,4"}, "--camera"},
+      {{"--camera", "a,b,c"}, "--camera"},
+      {{"--camera", "0,95,3"}, "--camera"},
+      {{"--camera", "0,30,-1"}, "--camera"},
+      {{"--layers", "32,8"}, "--layers"},
+      {{"--light", "0"}, "--light"},
+      {{"--no-tessellation", "--mode", "displacement"}, "displacement needs tessellation shaders"},
+      {{"--no-tessellation", "--mode", "compare"}, "displacement needs tessellation shaders"},
+      {{"--mode", "pom", "-o", dir.path("missing/x.png")}, "missing/x.png"},
+  };
+  for (Case c : cases) {
+    std::vector<std::string>& args = c.args;
     std::string joined;
     for (auto& a : args) joined += a + " ";
     if (args[0] != "--size") args.insert(args.end(), {"--size", "64x36"}); // keep the valid cases fast
     auto r = runVkdemo(args, dir.dir().string());
     EXPECT_NE(r.exitCode, 0) << joined;
     EXPECT_EQ(r.errLines().size(), 1u) << joined << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.mentions), std::string::npos) << joined << ": should say " << c.mentions << "\n" << r.err;
     std::printf("%-40s -> %s", joined.c_str(), r.err.c_str());
   }
   EXPECT_TRUE(dir.entries().empty());

@@ -46,15 +46,9 @@ double measureCopyBandwidth(const Context& ctx, size_t bytes, int reps) {
   VkCommandBuffer cmd = beginOneShot(ctx);
   vkCmdFillBuffer(cmd, a.buffer, 0, VK_WHOLE_SIZE, 0x3f000000u);
   resetGpuTimer(cmd, timer);
-  VkMemoryBarrier2 barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
-  barrier.srcStageMask = barrier.dstStageMask = VK_PIPELINE_STAGE_2_TRANSFER_BIT;
-  barrier.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
-  barrier.dstAccessMask = VK_ACCESS_2_TRANSFER_READ_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT;
-  VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-  dep.memoryBarrierCount = 1;
-  dep.pMemoryBarriers = &barrier;
   for (int i = 0; i < reps; ++i) {
-    vkCmdPipelineBarrier2(cmd, &dep);
+    memoryBarrier(cmd, VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_TRANSFER_BIT,
+                  VK_ACCESS_2_TRANSFER_READ_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT);
     uint32_t t = timePassBegin(cmd, timer);
     VkBufferCopy region{0, 0, bytes};
     vkCmdCopyBuffer(cmd, i % 2 ? b.buffer : a.buffer, i % 2 ? a.buffer : b.buffer, 1, &region);
@@ -83,14 +77,10 @@ double timeKernel(const Context& ctx, NormalMapPass& pass, const HeightField& fi
   createGpuTimer(ctx, timer, reps);
   VkCommandBuffer cmd = beginOneShot(ctx);
   resetGpuTimer(cmd, timer);
-  VkMemoryBarrier2 barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
-  barrier.srcStageMask = barrier.dstStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
-  barrier.srcAccessMask = barrier.dstAccessMask = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
-  VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-  dep.memoryBarrierCount = 1;
-  dep.pMemoryBarriers = &barrier;
   for (int i = 0; i < reps; ++i) {
-    vkCmdPipelineBarrier2(cmd, &dep); // write-after-write on the output between repetitions
+    // Write-after-write on the output between repetitions.
+    memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+                  VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT);
     uint32_t t = timePassBegin(cmd, timer);
     recordNormalMap(cmd, ctx, pass, set, field.width, field.height, settings, encoding);
     timePassEnd(cmd, timer, t);

@@ -27,6 +27,7 @@ void benchRender(BenchRenderOptions o) {
   double prepareMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - prepareStart).count();
   GpuSession session(o.render.device, !o.render.noTessellation);
   Context& ctx = session.ctx();
+  checkSizeOnDevice(ctx, width, height);
   FrameSetup setup;
   auto t0 = std::chrono::steady_clock::now();
   createFrameSetup(ctx, setup, prepared.scene, prepared.environment, o.render.settings.heightScale, width, height);

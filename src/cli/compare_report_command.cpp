@@ -54,6 +54,7 @@ void compareReport(CompareReportOptions o) {
   PreparedScene prepared = prepareScene(o.render);
   GpuSession session(o.render.device, true);
   Context& ctx = session.ctx();
+  checkSizeOnDevice(ctx, width, height);
   std::vector<glm::vec3> cameras(std::begin(kReportCameras), std::end(kReportCameras));
   if (!o.render.camera.empty()) cameras = {o.render.settings.view.camera};
   std::printf("against displacement at level 64, %ux%u, on %s; position in texels of the %d² height map; "

@@ -85,7 +85,11 @@ HeightsTimes runHeights(const HeightsOptions& o, bool quiet) {
   } else {
     std::unique_ptr<GpuReady> ready = gpu.get();
     HeightsStats stats;
-    u = integrateHeightsGpu(ready->session.ctx(), ready->pass, g, o.wrap, &stats);
+    try {
+      u = integrateHeightsGpu(ready->session.ctx(), ready->pass, g, o.wrap, &stats);
+    } catch (const DeviceLimitError& e) {
+      throw std::runtime_error(std::string(e.what()) + "; use --cpu");
+    }
     times.solveMs = stats.solveMs;
     times.uploadMs = stats.uploadMs;
     times.downloadMs = stats.downloadMs;

@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
                "Without a command: render the built-in scene offscreen, e.g. 'vkdemo --mode parallax'.\n"
                "Commands: see 'vkdemo COMMAND --help'."};
   app.require_subcommand(0, 1);
+  app.footer("Compiled pipelines are kept between runs in $VKDEMO_PIPELINE_CACHE, else $XDG_CACHE_HOME/vkdemo,\n"
+             "else ~/.cache/vkdemo (one file per device and driver; VKDEMO_PIPELINE_CACHE=off keeps none).");
   vkdemo::RenderOptions render;
   vkdemo::addRenderOptions(app, render);
   vkdemo::WindowOptions window;

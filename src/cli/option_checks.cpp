@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
+#include <stdexcept>
 
 namespace vkdemo {
 namespace {
@@ -43,6 +45,11 @@ CLI::Validator numberIn(const NumberRange& range, int index) {
                    (range.integer ? "INT" : "FLOAT") + std::string(range.what.empty() ? "" : " " + range.what));
   v.application_index(index);
   return v;
+}
+
+RenderMode parseRenderMode(const std::string& name) {
+  if (std::optional<RenderMode> mode = renderModeNamed(name)) return *mode;
+  throw std::runtime_error("--mode " + name + ": unknown mode (" + renderModeNames() + ", compare)");
 }
 
 void addDecodeLimitOptions(CLI::App& app, DecodeLimits& limits) {

@@ -3,6 +3,7 @@
 // say the option's name and range in a line, not a C++ limit's 300 digits or a parser's map.
 #pragma once
 #include "core/image_io.h"
+#include "core/render_mode.h"
 
 #include <CLI/CLI.hpp>
 
@@ -46,6 +47,9 @@ CLI::Validator oneOf(const std::map<std::string, T>& choices) {
       },
       "one of " + names);
 }
+
+// --mode NAME: one of kRenderModes (core/render_mode.h). Throws, naming the option and the modes.
+RenderMode parseRenderMode(const std::string& name);
 
 // --max-texels and --max-memory: how large an input image may declare itself (DecodeLimits).
 void addDecodeLimitOptions(CLI::App& app, DecodeLimits& limits);

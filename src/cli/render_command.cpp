@@ -353,6 +353,7 @@ void runRender(RenderOptions o) {
   std::unique_ptr<GpuStart> gpu = gpuStart.get();
   GpuSession& session = gpu->session;
   Context& ctx = session.ctx();
+  checkSizeOnDevice(ctx, width, height);
   double heightsMs = 0.0;
   if (o.heightFile == "auto") heightsMs = heightsFromNormalMaps(ctx, prepared.scene, o);
 

@@ -14,6 +14,9 @@ struct DeviceOptions {
 
 void addDeviceOptions(CLI::App& app, DeviceOptions& options);
 
+// --size WxH against what the device can render (gpu's maxOffscreenExtent); throws naming --size.
+void checkSizeOnDevice(const Context& ctx, uint32_t width, uint32_t height);
+
 class GpuSession {
 public:
   // `base`: what a window adds (extensions, presentation); the device options fill the rest.

@@ -1,5 +1,7 @@
 #include "gpu/context.h"
 
+#include "gpu/pipeline_cache.h"
+
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -86,7 +88,7 @@ VkInstance createInstance(Context* ctx, const std::vector<const char*>& wanted =
   }
   if (validate) {
     if (!hasLayer(kValidationLayer))
-      throw std::runtime_error("--validate: VK_LAYER_KHRONOS_validation is not installed "
+      throw std::runtime_error("validation was asked for, and VK_LAYER_KHRONOS_validation is not installed "
                                "(Debian: apt-get install vulkan-validationlayers)");
     layers.push_back(kValidationLayer);
     extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
@@ -194,8 +196,7 @@ void createContext(Context& ctx, const ContextOptions& options) {
   int chosen = -1;
   if (options.deviceIndex >= 0) {
     if (options.deviceIndex >= static_cast<int>(devices.size()))
-      throw std::runtime_error("--device " + std::to_string(options.deviceIndex) + ": there are only " +
-                               std::to_string(devices.size()) + " devices (see 'vkdemo devices')");
+      throw NoSuchDeviceError(options.deviceIndex, int(devices.size()));
     chosen = options.deviceIndex;
   } else {
     int bestRank = 1 << 30;
@@ -279,11 +280,13 @@ void createContext(Context& ctx, const ContextOptions& options) {
   VK_CHECK(vkCreateCommandPool(ctx.device, &poolInfo, nullptr, &ctx.commandPool));
   VkFenceCreateInfo fenceInfo{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
   VK_CHECK(vkCreateFence(ctx.device, &fenceInfo, nullptr, &ctx.oneShotFence));
+  createPipelineCache(ctx);
 }
 
 void destroyContext(Context& ctx) {
   if (ctx.device) {
     vkDeviceWaitIdle(ctx.device);
+    destroyPipelineCache(ctx);
     vkDestroyFence(ctx.device, ctx.oneShotFence, nullptr);
     vkDestroyCommandPool(ctx.device, ctx.commandPool, nullptr);
     vkDestroyDevice(ctx.device, nullptr);

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,20 @@ struct ContextOptions {
   // Set by a window: the queue family must be able to present to it, and a device with no such
   // family is passed over (or refused when --device names it).
   std::function<bool(VkInstance, VkPhysicalDevice, uint32_t family)> canPresent;
+};
+
+// Errors a caller may answer in its own terms (the command line names its option), thrown instead
+// of a plain std::runtime_error where that is so.
+struct NoSuchDeviceError : std::runtime_error {
+  int index, count;
+  NoSuchDeviceError(int index, int count)
+      : std::runtime_error("device " + std::to_string(index) + " was asked for, and there are only " +
+                           std::to_string(count) + " Vulkan devices"),
+        index(index), count(count) {}
+};
+// What was asked is beyond a limit of this device (another way may be offered: the CPU's).
+struct DeviceLimitError : std::runtime_error {
+  using std::runtime_error::runtime_error;
 };
 
 struct DeviceInfo {
@@ -47,6 +62,10 @@ struct Context {
   // Reused by every submitAndWait (reset before each): creating one per submission cost a
   // driver object per upload, pass and frame.
   VkFence oneShotFence = VK_NULL_HANDLE;
+  // Every pipeline is made through it; kept on disk between runs (gpu/pipeline_cache.h).
+  VkPipelineCache pipelineCache = VK_NULL_HANDLE;
+  std::string pipelineCacheFile;     // empty: not kept on disk
+  uint64_t pipelineCacheLoadedHash = 0; // of the data read at start: unchanged data is not written back
   std::string deviceName;
   // Counted by the debug messenger; a run with validation that saw errors fails.
   std::atomic<int> validationErrors{0};

@@ -1,5 +1,6 @@
 #include "gpu/environment.h"
 
+#include "core/scope_exit.h"
 #include "shared.h"
 
 #include <glm/gtc/packing.hpp>
@@ -37,15 +38,8 @@ struct PrefilterScratch {
 
 VkPipeline pipelineFor(const Context& ctx, const char* shader, VkPipelineLayout layout) {
   VkShaderModule module = loadShader(ctx, shader);
-  VkPipeline p = VK_NULL_HANDLE;
-  try {
-    p = createComputePipeline(ctx, module, layout);
-  } catch (...) {
-    vkDestroyShaderModule(ctx.device, module, nullptr);
-    throw;
-  }
-  vkDestroyShaderModule(ctx.device, module, nullptr);
-  return p;
+  ScopeExit release([&] { vkDestroyShaderModule(ctx.device, module, nullptr); });
+  return createComputePipeline(ctx, module, layout);
 }
 
 void fill(const Context& ctx, EnvironmentGpu& env, const EnvironmentImage& image) {
@@ -167,12 +161,9 @@ void fill(const Context& ctx, EnvironmentGpu& env, const EnvironmentImage& image
 } // namespace
 
 void createEnvironmentGpu(const Context& ctx, EnvironmentGpu& env, const EnvironmentImage& image) {
-  try {
-    fill(ctx, env, image);
-  } catch (...) {
-    destroyEnvironmentGpu(ctx, env);
-    throw;
-  }
+  ScopeExit onFailure([&] { destroyEnvironmentGpu(ctx, env); });
+  fill(ctx, env, image);
+  onFailure.dismiss();
 }
 
 void destroyEnvironmentGpu(const Context& ctx, EnvironmentGpu& env) {

@@ -1,6 +1,9 @@
 #include "gpu/frame.h"
 
+#include "core/scope_exit.h"
+
 #include <cstring>
+#include <optional>
 #include <stdexcept>
 
 namespace vkdemo {
@@ -16,12 +19,11 @@ void createFrameSetup(const Context& ctx, FrameSetup& s, const Scene& scene, Env
                       float heightScale, uint32_t width, uint32_t height, bool debug) {
   EnvironmentGpu env = std::exchange(environment, EnvironmentGpu{});
   const VkFormat colorFormat = debug ? kOffscreenDebugFormat : kOffscreenColorFormat;
-  try {
+  {
+    ScopeExit onFailure([&] { destroyEnvironmentGpu(ctx, env); });
     createOffscreenTarget(ctx, s.target, width, height, colorFormat); // first: it validates the size
     createNormalMapPass(ctx, s.normalPass);
-  } catch (...) {
-    destroyEnvironmentGpu(ctx, env);
-    throw;
+    onFailure.dismiss();
   }
   createSceneGpu(ctx, s.scene, scene, std::move(env), heightScale, s.normalPass);
   createRenderer(ctx, s.renderer, s.scene, colorFormat, s.target.depth.format);
@@ -38,13 +40,6 @@ void destroyFrameSetup(const Context& ctx, FrameSetup& s) {
   destroyOffscreenTarget(ctx, s.target);
 }
 
-RenderMode parseRenderMode(const std::string& name) {
-  for (int m = 0; m < kRenderModeCount; ++m)
-    if (name == toString(RenderMode(m))) return RenderMode(m);
-  throw std::runtime_error("--mode " + name +
-                           ": unknown mode (diffuse, normal, bump, parallax, steep, pom, displacement, compare)");
-}
-
 std::vector<View> viewsForMode(const std::string& mode, VkExtent2D extent, bool withRelief) {
   if (mode == "compare") {
     // The right column and bottom row take any odd pixel, so the views cover the whole image.
@@ -56,7 +51,9 @@ std::vector<View> viewsForMode(const std::string& mode, VkExtent2D extent, bool 
             View{RenderMode::Pom, {{0, int32_t(h)}, {w, h2}}},
             View{RenderMode::Displacement, {{int32_t(w), int32_t(h)}, {w2, h2}}}};
   }
-  return {View{parseRenderMode(mode), {{0, 0}, extent}}};
+  const std::optional<RenderMode> one = renderModeNamed(mode);
+  if (!one) throw std::invalid_argument("no render mode is named '" + mode + "'");
+  return {View{*one, {{0, 0}, extent}}};
 }
 
 std::vector<std::string> viewLabels(const std::vector<View>& views) {

@@ -27,10 +27,9 @@ void createFrameSetup(const Context& ctx, FrameSetup& setup, const Scene& scene,
                       float heightScale, uint32_t width, uint32_t height, bool debug = false);
 void destroyFrameSetup(const Context& ctx, FrameSetup& setup);
 
-// The modes, in one place: names as the command line spells them.
-RenderMode parseRenderMode(const std::string& name); // throws on an unknown name
-// The views of a mode: the whole target, or for `compare` the seed's figure in a 2×2 grid
-// (diffuse, normal, pom, displacement); `compare` without heights shows diffuse and normal.
+// The views of a mode (kRenderModes' names): the whole target, or for `compare` the seed's figure
+// in a 2×2 grid (diffuse, normal, pom, displacement); `compare` without heights shows diffuse and
+// normal. std::invalid_argument for any other name (the command line checks --mode first).
 std::vector<View> viewsForMode(const std::string& mode, VkExtent2D extent, bool withRelief = true);
 // Labels of the views of `compare`, in viewsForMode's order.
 std::vector<std::string> viewLabels(const std::vector<View>& views);

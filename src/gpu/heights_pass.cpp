@@ -1,5 +1,6 @@
 #include "gpu/heights_pass.h"
 
+#include "core/scope_exit.h"
 #include "heights.h"
 #include "shared.h"
 
@@ -59,15 +60,10 @@ struct Recorder {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelineFor(ctx, pass, kernel, solve.wrap, fromScratch));
     vkCmdPushConstants(cmd, pass.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(p), &p);
     vkCmdDispatch(cmd, uint32_t((width + HEIGHTS_GROUP_X - 1) / HEIGHTS_GROUP_X), uint32_t(height), 1);
-    VkMemoryBarrier2 barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
-    barrier.srcStageMask = barrier.dstStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
-    barrier.srcAccessMask = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
-    barrier.dstAccessMask = VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_SAMPLED_READ_BIT |
-                            VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
-    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-    dep.memoryBarrierCount = 1;
-    dep.pMemoryBarriers = &barrier;
-    vkCmdPipelineBarrier2(cmd, &dep);
+    memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+                  VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                  VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_SAMPLED_READ_BIT |
+                      VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT);
     dispatches++;
   }
   void halfSweep(int l, uint32_t colour) {
@@ -173,9 +169,9 @@ void createHeightsSolve(const Context& ctx, HeightsPass& pass, HeightsSolve& sol
   std::vector<MultigridLevel> levels = multigridLevels(width, height);
   const size_t texels = multigridTexels(levels);
   if (texels > ctx.properties.limits.maxTexelBufferElements)
-    throw std::runtime_error("image of " + std::to_string(width) + "x" + std::to_string(height) +
-                             " texels: its multigrid levels exceed the device's texel buffers (" +
-                             std::to_string(ctx.properties.limits.maxTexelBufferElements) + " floats); use --cpu");
+    throw DeviceLimitError("image of " + std::to_string(width) + "x" + std::to_string(height) +
+                           " texels: its multigrid levels exceed the device's texel buffers (" +
+                           std::to_string(ctx.properties.limits.maxTexelBufferElements) + " floats)");
   solve.width = width;
   solve.height = height;
   solve.wrap = wrap;
@@ -184,36 +180,33 @@ void createHeightsSolve(const Context& ctx, HeightsPass& pass, HeightsSolve& sol
   const VkDeviceSize bytes = (VkDeviceSize(texels) * sizeof(float) + 15) / 16 * 16;
   const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
   // On failure part-way, destroyHeightsSolve releases what was made (null handles are skipped).
-  try {
-    createBuffer(ctx, solve.u, bytes, usage, MemoryUse::Readback);
-    createBuffer(ctx, solve.scratch, bytes, usage, MemoryUse::DeviceOnly);
-    createBuffer(ctx, solve.f, bytes, usage, MemoryUse::Upload);
-    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    alloc.descriptorPool = pass.pool;
-    alloc.descriptorSetCount = 1;
-    alloc.pSetLayouts = &pass.setLayout;
-    VK_CHECK(vkAllocateDescriptorSets(ctx.device, &alloc, &solve.set));
-    VkWriteDescriptorSet writes[HEIGHTS_BINDINGS]{};
-    for (uint32_t i = 0; i < HEIGHTS_BINDINGS; ++i) {
-      const ViewSpec& spec = kViews[i];
-      const Buffer& buffer = spec.buffer == Which::U ? solve.u : spec.buffer == Which::Scratch ? solve.scratch : solve.f;
-      VkBufferViewCreateInfo viewInfo{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
-      viewInfo.buffer = buffer.buffer;
-      viewInfo.format = spec.format;
-      viewInfo.range = bytes;
-      VK_CHECK(vkCreateBufferView(ctx.device, &viewInfo, nullptr, &solve.views[i]));
-      writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-      writes[i].dstSet = solve.set;
-      writes[i].dstBinding = i;
-      writes[i].descriptorCount = 1;
-      writes[i].descriptorType = spec.type;
-      writes[i].pTexelBufferView = &solve.views[i];
-    }
-    vkUpdateDescriptorSets(ctx.device, HEIGHTS_BINDINGS, writes, 0, nullptr);
-  } catch (...) {
-    destroyHeightsSolve(ctx, pass, solve);
-    throw;
+  ScopeExit onFailure([&] { destroyHeightsSolve(ctx, pass, solve); });
+  createBuffer(ctx, solve.u, bytes, usage, MemoryUse::Readback);
+  createBuffer(ctx, solve.scratch, bytes, usage, MemoryUse::DeviceOnly);
+  createBuffer(ctx, solve.f, bytes, usage, MemoryUse::Upload);
+  VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  alloc.descriptorPool = pass.pool;
+  alloc.descriptorSetCount = 1;
+  alloc.pSetLayouts = &pass.setLayout;
+  VK_CHECK(vkAllocateDescriptorSets(ctx.device, &alloc, &solve.set));
+  VkWriteDescriptorSet writes[HEIGHTS_BINDINGS]{};
+  for (uint32_t i = 0; i < HEIGHTS_BINDINGS; ++i) {
+    const ViewSpec& spec = kViews[i];
+    const Buffer& buffer = spec.buffer == Which::U ? solve.u : spec.buffer == Which::Scratch ? solve.scratch : solve.f;
+    VkBufferViewCreateInfo viewInfo{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+    viewInfo.buffer = buffer.buffer;
+    viewInfo.format = spec.format;
+    viewInfo.range = bytes;
+    VK_CHECK(vkCreateBufferView(ctx.device, &viewInfo, nullptr, &solve.views[i]));
+    writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    writes[i].dstSet = solve.set;
+    writes[i].dstBinding = i;
+    writes[i].descriptorCount = 1;
+    writes[i].descriptorType = spec.type;
+    writes[i].pTexelBufferView = &solve.views[i];
   }
+  vkUpdateDescriptorSets(ctx.device, HEIGHTS_BINDINGS, writes, 0, nullptr);
+  onFailure.dismiss();
 }
 
 void destroyHeightsSolve(const Context& ctx, HeightsPass& pass, HeightsSolve& solve) {
@@ -230,7 +223,7 @@ int recordHeightsSolve(VkCommandBuffer cmd, const Context& ctx, HeightsPass& pas
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pass.layout, 0, 1, &solve.set, 0, nullptr);
   Recorder r{cmd, ctx, pass, solve, schedule};
   r.fullMultigrid();
-  hostReadBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT);
+  memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
   return r.dispatches;
 }
 
@@ -253,38 +246,34 @@ std::vector<float> integrateHeightsGpu(const Context& ctx, HeightsPass& pass, co
                                        HeightsStats* stats, const MultigridSchedule& schedule) {
   HeightsSolve solve;
   GpuTimer timer;
-  createHeightsSolve(ctx, pass, solve, g.width, g.height, wrap);
-  std::vector<float> u;
-  try {
-    createGpuTimer(ctx, timer, 1);
-    HeightsStats local;
-    auto t0 = std::chrono::steady_clock::now();
-    poissonRhs(g, wrap, static_cast<float*>(solve.f.mapped));
-    flushBuffer(ctx, solve.f);
-    local.uploadMs = msSince(t0);
-
-    VkCommandBuffer cmd = beginOneShot(ctx);
-    resetGpuTimer(cmd, timer);
-    uint32_t t = timePassBegin(cmd, timer);
-    local.dispatches = recordHeightsSolve(cmd, ctx, pass, solve, schedule);
-    timePassEnd(cmd, timer, t);
-    submitAndWait(ctx, cmd);
-    local.solveMs = readGpuTimes(ctx, timer)[0];
-
-    t0 = std::chrono::steady_clock::now();
-    invalidateBuffer(ctx, solve.u);
-    const float* level0 = static_cast<const float*>(solve.u.mapped);
-    u.assign(level0, level0 + size_t(g.width) * g.height);
-    removeMean(u);
-    local.downloadMs = msSince(t0);
-    if (stats) *stats = local;
-  } catch (...) {
+  ScopeExit release([&] {
     destroyGpuTimer(ctx, timer);
     destroyHeightsSolve(ctx, pass, solve);
-    throw;
-  }
-  destroyGpuTimer(ctx, timer);
-  destroyHeightsSolve(ctx, pass, solve);
+  });
+  createHeightsSolve(ctx, pass, solve, g.width, g.height, wrap);
+  std::vector<float> u;
+  createGpuTimer(ctx, timer, 1);
+  HeightsStats local;
+  auto t0 = std::chrono::steady_clock::now();
+  poissonRhs(g, wrap, static_cast<float*>(solve.f.mapped));
+  flushBuffer(ctx, solve.f);
+  local.uploadMs = msSince(t0);
+
+  VkCommandBuffer cmd = beginOneShot(ctx);
+  resetGpuTimer(cmd, timer);
+  uint32_t t = timePassBegin(cmd, timer);
+  local.dispatches = recordHeightsSolve(cmd, ctx, pass, solve, schedule);
+  timePassEnd(cmd, timer, t);
+  submitAndWait(ctx, cmd);
+  local.solveMs = readGpuTimes(ctx, timer)[0];
+
+  t0 = std::chrono::steady_clock::now();
+  invalidateBuffer(ctx, solve.u);
+  const float* level0 = static_cast<const float*>(solve.u.mapped);
+  u.assign(level0, level0 + size_t(g.width) * g.height);
+  removeMean(u);
+  local.downloadMs = msSince(t0);
+  if (stats) *stats = local;
   return u;
 }
 

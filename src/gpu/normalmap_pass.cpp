@@ -1,6 +1,7 @@
 #include "gpu/normalmap_pass.h"
 
 #include "core/image_io.h"
+#include "core/scope_exit.h"
 #include "shared.h"
 
 #include <algorithm>
@@ -38,19 +39,6 @@ int outputId(Encoding e) {
   }
   return 0;
 }
-
-// Runs `release` when the scope ends, by return or by exception, so that an error part-way
-// through releases exactly what the normal path does.
-template <class F> class ScopeExit {
-public:
-  explicit ScopeExit(F release) : release_(std::move(release)) {}
-  ~ScopeExit() { release_(); }
-  ScopeExit(const ScopeExit&) = delete;
-  ScopeExit& operator=(const ScopeExit&) = delete;
-
-private:
-  F release_;
-};
 
 double msSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -242,7 +230,7 @@ NormalMapStats computeNormalMapGpu(const Context& ctx, NormalMapPass& pass, cons
     recordNormalMap(cmd, ctx, pass, set, field.width, row1 - row0, settings, encoding);
     timePassEnd(cmd, timer, t);
     // Make the shader's writes visible to the host's reads of the mapped buffer.
-    hostReadBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT);
+    memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
     submitAndWait(ctx, cmd);
     stats.kernelMs += readGpuTimes(ctx, timer)[0];
 

@@ -16,14 +16,18 @@ namespace {
 size_t bytesPerPixel(VkFormat format) { return format == kOffscreenDebugFormat ? 16 : 4; }
 } // namespace
 
-void createOffscreenTarget(const Context& ctx, OffscreenTarget& t, uint32_t width, uint32_t height, VkFormat colorFormat) {
+VkExtent2D maxOffscreenExtent(const Context& ctx) {
   const auto& limits = ctx.properties.limits;
-  if (width == 0 || height == 0) throw std::runtime_error("--size: width and height must be at least 1");
-  uint32_t maxW = std::min(limits.maxFramebufferWidth, limits.maxImageDimension2D);
-  uint32_t maxH = std::min(limits.maxFramebufferHeight, limits.maxImageDimension2D);
-  if (width > maxW || height > maxH)
-    throw std::runtime_error("--size " + std::to_string(width) + "x" + std::to_string(height) + ": beyond the device's limit of " +
-                             std::to_string(maxW) + "x" + std::to_string(maxH));
+  return {std::min(limits.maxFramebufferWidth, limits.maxImageDimension2D),
+          std::min(limits.maxFramebufferHeight, limits.maxImageDimension2D)};
+}
+
+void createOffscreenTarget(const Context& ctx, OffscreenTarget& t, uint32_t width, uint32_t height, VkFormat colorFormat) {
+  const VkExtent2D most = maxOffscreenExtent(ctx);
+  if (width == 0 || height == 0 || width > most.width || height > most.height)
+    throw std::invalid_argument("offscreen target of " + std::to_string(width) + "x" + std::to_string(height) +
+                                " pixels: it must be at least 1x1 and at most the device's " +
+                                std::to_string(most.width) + "x" + std::to_string(most.height));
   createImage(ctx, t.color, width, height, colorFormat,
               VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
   createImage(ctx, t.depth, width, height, chooseDepthFormat(ctx), VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT);
@@ -59,7 +63,7 @@ void recordReadback(VkCommandBuffer cmd, const OffscreenTarget& t) {
   region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
   region.imageExtent = {t.extent.width, t.extent.height, 1};
   vkCmdCopyImageToBuffer(cmd, t.color.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, t.readback.buffer, 1, &region);
-  hostReadBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT);
+  memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
 }
 
 std::vector<uint8_t> readPixels(const Context& ctx, const OffscreenTarget& t) {

@@ -18,7 +18,10 @@ constexpr VkFormat kOffscreenDebugFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
 // D32_SFLOAT, or X8_D24 where it is not a depth attachment format (Vulkan requires one of the two).
 VkFormat chooseDepthFormat(const Context& ctx);
 
-// Throws a clear error when the size is zero or beyond the device's framebuffer limits.
+// The largest target the device can render into and make an image of.
+VkExtent2D maxOffscreenExtent(const Context& ctx);
+// std::invalid_argument when the size is zero or beyond maxOffscreenExtent (callers check their
+// users' sizes first, in their own terms).
 void createOffscreenTarget(const Context& ctx, OffscreenTarget& target, uint32_t width, uint32_t height,
                            VkFormat colorFormat = kOffscreenColorFormat);
 void destroyOffscreenTarget(const Context& ctx, OffscreenTarget& target);

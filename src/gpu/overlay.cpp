@@ -81,7 +81,7 @@ void createOverlay(const Context& ctx, Overlay& o, GLFWwindow* window, const Swa
   o.imguiContext = true;
   ImGui::GetIO().IniFilename = nullptr; // no imgui.ini written into the user's folder
   ImGui::StyleColorsDark();
-  if (!ImGui_ImplGlfw_InitForVulkan(window, true)) throw std::runtime_error("--window: ImGui's GLFW back end failed");
+  if (!ImGui_ImplGlfw_InitForVulkan(window, true)) throw std::runtime_error("ImGui's GLFW back end failed");
   o.glfwBackend = true;
   ImGui_ImplVulkan_InitInfo info{};
   info.Instance = ctx.instance;
@@ -89,6 +89,7 @@ void createOverlay(const Context& ctx, Overlay& o, GLFWwindow* window, const Swa
   info.Device = ctx.device;
   info.QueueFamily = ctx.queueFamily;
   info.Queue = ctx.queue;
+  info.PipelineCache = ctx.pipelineCache;
   info.DescriptorPool = o.pool;
   info.Subpass = 0;
   // The back end keeps a vertex buffer per image it is told of and cycles through them, one per
@@ -97,7 +98,7 @@ void createOverlay(const Context& ctx, Overlay& o, GLFWwindow* window, const Swa
   info.ImageCount = kFramesInFlight;
   info.MSAASamples = VK_SAMPLE_COUNT_1_BIT;
   info.CheckVkResultFn = checkImGuiResult;
-  if (!ImGui_ImplVulkan_Init(&info, o.renderPass)) throw std::runtime_error("--window: ImGui's Vulkan back end failed");
+  if (!ImGui_ImplVulkan_Init(&info, o.renderPass)) throw std::runtime_error("ImGui's Vulkan back end failed");
   o.vulkanBackend = true;
   VkCommandBuffer cmd = beginOneShot(ctx);
   ImGui_ImplVulkan_CreateFontsTexture(cmd);
@@ -107,7 +108,7 @@ void createOverlay(const Context& ctx, Overlay& o, GLFWwindow* window, const Swa
 }
 
 void resizeOverlay(const Context& ctx, Overlay& o, const Swapchain& swapchain) {
-  if (swapchain.format != o.format) throw std::runtime_error("--window: the swapchain changed its format");
+  if (swapchain.format != o.format) throw std::runtime_error("the overlay's swapchain changed its format");
   destroyFramebuffers(ctx, o);
   for (VkImageView view : swapchain.views) {
     VkFramebufferCreateInfo info{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};

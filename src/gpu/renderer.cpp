@@ -1,5 +1,6 @@
 #include "gpu/renderer.h"
 
+#include "core/scope_exit.h"
 #include "gpu/mips.h"
 #include "shared.h"
 
@@ -382,19 +383,6 @@ void fillScene(const Context& ctx, SceneGpu& gpu, const Scene& scene, float heig
 
 } // namespace
 
-const char* toString(RenderMode mode) {
-  switch (mode) {
-  case RenderMode::Diffuse: return "diffuse";
-  case RenderMode::Normal: return "normal";
-  case RenderMode::Bump: return "bump";
-  case RenderMode::Parallax: return "parallax";
-  case RenderMode::Steep: return "steep";
-  case RenderMode::Pom: return "pom";
-  case RenderMode::Displacement: return "displacement";
-  }
-  return "?";
-}
-
 bool needsHeights(RenderMode mode) { return mode != RenderMode::Diffuse && mode != RenderMode::Normal; }
 
 const char* toString(DebugChannel channel) {
@@ -420,12 +408,9 @@ uint32_t patchesPerDraw(float maxLevel) {
 void createSceneGpu(const Context& ctx, SceneGpu& gpu, const Scene& scene, EnvironmentGpu&& environment,
                     float heightScale, NormalMapPass& normalPass) {
   gpu.environment = std::exchange(environment, EnvironmentGpu{}); // owned by gpu from here, errors included
-  try {
-    fillScene(ctx, gpu, scene, heightScale, normalPass);
-  } catch (...) {
-    destroySceneGpu(ctx, gpu); // every destroy below accepts what was never created
-    throw;
-  }
+  ScopeExit onFailure([&] { destroySceneGpu(ctx, gpu); }); // every destroy below accepts what was never created
+  fillScene(ctx, gpu, scene, heightScale, normalPass);
+  onFailure.dismiss();
 }
 
 void remakeNormalMaps(const Context& ctx, SceneGpu& gpu, const Scene& scene, float heightScale, NormalMapPass& normalPass) {
@@ -574,7 +559,7 @@ VkPipeline createScenePipeline(const Context& ctx, const Renderer& r, const Scen
   info.pDynamicState = &dynamic;
   info.layout = r.layout;
   VkPipeline pipeline;
-  VK_CHECK(vkCreateGraphicsPipelines(ctx.device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline));
+  VK_CHECK(vkCreateGraphicsPipelines(ctx.device, ctx.pipelineCache, 1, &info, nullptr, &pipeline));
   return pipeline;
 }
 
@@ -639,27 +624,24 @@ void createRenderer(const Context& ctx, Renderer& r, const SceneGpu& scene, VkFo
     states.insert({m.doubleSided, glm::determinant(glm::mat3(mesh.model)) < 0.0f, canBlend && m.alphaMode == AlphaMode::Blend});
   }
   SceneShaders shaders;
-  try {
-    shaders.vert = loadShader(ctx, "scene.vert");
-    shaders.frag = loadShader(ctx, "scene.frag");
-    if (ctx.tessellation) {
-      shaders.tesc = loadShader(ctx, "displace.tesc");
-      shaders.tese = loadShader(ctx, "displace.tese");
-    }
-    for (int m = 0; m < kRenderModeCount; ++m) {
-      if (RenderMode(m) == RenderMode::Displacement && !ctx.tessellation) continue;
-      for (auto [doubleSided, mirrored, blended] : states)
-        for (bool lines : {false, true}) {
-          if (lines && !wireframe) continue;
-          Renderer::PipelineKey key{RenderMode(m), doubleSided, mirrored, blended, lines};
-          r.pipelines[key] = createScenePipeline(ctx, r, shaders, key);
-        }
-    }
-  } catch (...) {
+  ScopeExit release([&] {
     for (VkShaderModule m : {shaders.vert, shaders.frag, shaders.tesc, shaders.tese}) vkDestroyShaderModule(ctx.device, m, nullptr);
-    throw;
+  });
+  shaders.vert = loadShader(ctx, "scene.vert");
+  shaders.frag = loadShader(ctx, "scene.frag");
+  if (ctx.tessellation) {
+    shaders.tesc = loadShader(ctx, "displace.tesc");
+    shaders.tese = loadShader(ctx, "displace.tese");
   }
-  for (VkShaderModule m : {shaders.vert, shaders.frag, shaders.tesc, shaders.tese}) vkDestroyShaderModule(ctx.device, m, nullptr);
+  for (int m = 0; m < kRenderModeCount; ++m) {
+    if (RenderMode(m) == RenderMode::Displacement && !ctx.tessellation) continue;
+    for (auto [doubleSided, mirrored, blended] : states)
+      for (bool lines : {false, true}) {
+        if (lines && !wireframe) continue;
+        Renderer::PipelineKey key{RenderMode(m), doubleSided, mirrored, blended, lines};
+        r.pipelines[key] = createScenePipeline(ctx, r, shaders, key);
+      }
+  }
 }
 
 void destroyRenderer(const Context& ctx, Renderer& r) {

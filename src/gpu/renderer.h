@@ -2,6 +2,7 @@
 // records into colour/depth attachments it is given, so the same code draws into an offscreen
 // image (offscreen.h) or, later, a swapchain image.
 #pragma once
+#include "core/render_mode.h"
 #include "core/scene.h"
 #include "core/view.h"
 #include "gpu/environment.h"
@@ -19,9 +20,6 @@ namespace vkdemo {
 // offscreen path waits for each and uses slot 0). Each has its own uniform block.
 constexpr uint32_t kFramesInFlight = 2;
 
-enum class RenderMode { Diffuse, Normal, Bump, Parallax, Steep, Pom, Displacement };
-constexpr int kRenderModeCount = 7;
-const char* toString(RenderMode mode);
 // Modes that read heights (the others need only what glTF gives).
 bool needsHeights(RenderMode mode);
 

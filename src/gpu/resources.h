@@ -47,8 +47,12 @@ void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect,
                   VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess, VkPipelineStageFlags2 dstStage,
                   VkAccessFlags2 dstAccess, uint32_t baseMip = 0, uint32_t mipCount = VK_REMAINING_MIP_LEVELS);
 
-// Makes writes of `srcStage` / `srcAccess` visible to the host's reads of mapped memory.
-void hostReadBarrier(VkCommandBuffer cmd, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess);
+// The buffers' barrier, as imageBarrier is the images': makes writes of `srcStage` / `srcAccess`
+// available and visible to `dstStage` / `dstAccess` (VK_PIPELINE_STAGE_2_HOST_BIT and
+// VK_ACCESS_2_HOST_READ_BIT: the host's reads of mapped memory). A global memory barrier: buffers
+// have no layouts, and every use here orders all the buffers a pass touched.
+void memoryBarrier(VkCommandBuffer cmd, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
+                   VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess);
 
 // A command buffer recorded and submitted once, then waited for.
 VkCommandBuffer beginOneShot(const Context& ctx);

@@ -16,7 +16,7 @@ VkSurfaceFormatKHR chooseSurfaceFormat(const std::vector<VkSurfaceFormatKHR>& of
   for (VkFormat wanted : {VK_FORMAT_B8G8R8A8_SRGB, VK_FORMAT_R8G8B8A8_SRGB})
     for (const VkSurfaceFormatKHR& f : offered)
       if (f.format == wanted && f.colorSpace == VK_COLOR_SPACE_SRGB_NONLINEAR_KHR) return f;
-  throw std::runtime_error("--window: the display offers no 8-bit sRGB swapchain format");
+  throw std::runtime_error("the display offers no 8-bit sRGB swapchain format");
 }
 
 namespace {

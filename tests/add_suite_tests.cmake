@@ -1,0 +1,31 @@
+# Run after each build of the test executable (cmake -P): writes OUTPUT, which ctest includes, with
+# one ctest test per GoogleTest suite, named after the suite, running the suite's tests in one
+# process. Why not one process per test: before main() runs, each process spends about 0.5 s of
+# CPU in the dynamic loader, binding the ~270 shared libraries that Debian's OpenImageIO brings;
+# for 160 tests that was most of a warm `ctest -j2` on two cores.
+# Inputs: TEST_EXECUTABLE, OUTPUT, WORKING_DIRECTORY, TEST_ENV (a list), TIMEOUT.
+execute_process(COMMAND "${TEST_EXECUTABLE}" --gtest_list_tests
+                OUTPUT_VARIABLE listing ERROR_VARIABLE errors RESULT_VARIABLE result)
+if(NOT result EQUAL 0)
+  message(FATAL_ERROR "${TEST_EXECUTABLE} --gtest_list_tests failed (${result}): ${errors}")
+endif()
+# Suites are the unindented lines, "Suite." or "Prefix/Suite." (parameterised), maybe followed by
+# "  # TypeParam = ..."; the indented lines under them are their tests.
+string(REPLACE "\n" ";" lines "${listing}")
+set(suites "")
+foreach(line IN LISTS lines)
+  if(line MATCHES "^([A-Za-z0-9_/]+)\\.")
+    list(APPEND suites "${CMAKE_MATCH_1}")
+  endif()
+endforeach()
+list(REMOVE_DUPLICATES suites)
+if(NOT suites)
+  message(FATAL_ERROR "${TEST_EXECUTABLE} lists no tests")
+endif()
+set(script "")
+foreach(suite IN LISTS suites)
+  string(APPEND script "add_test([=[${suite}]=] [=[${TEST_EXECUTABLE}]=] [=[--gtest_filter=${suite}.*]=])\n"
+         "set_tests_properties([=[${suite}]=] PROPERTIES WORKING_DIRECTORY [=[${WORKING_DIRECTORY}]=] "
+         "ENVIRONMENT [=[${TEST_ENV}]=] TIMEOUT ${TIMEOUT})\n")
+endforeach()
+file(WRITE "${OUTPUT}" "${script}")
