@@ -3,6 +3,7 @@
 #include "cli/commands.h"
 #include "cli/option_checks.h"
 #include "cli/render_command.h"
+#include "core/scope_exit.h"
 #include "gpu/frame.h"
 
 #include <algorithm>
@@ -29,6 +30,7 @@ void benchRender(BenchRenderOptions o) {
   Context& ctx = session.ctx();
   checkSizeOnDevice(ctx, width, height);
   FrameSetup setup;
+  ScopeExit release([&] { destroyFrameSetup(ctx, setup); }); // before the session's end, on every path
   auto t0 = std::chrono::steady_clock::now();
   createFrameSetup(ctx, setup, prepared.scene, prepared.environment, o.render.settings.heightScale, width, height);
   double setupMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -42,26 +44,22 @@ void benchRender(BenchRenderOptions o) {
   std::printf("%-13s %12s %12s %12s %10s\n", "mode", "scene ms", "readback ms", "frame ms", "x normal");
   std::map<RenderMode, double> scenePass;
   std::vector<std::pair<RenderMode, std::pair<double, double>>> rows;
-  try {
-    for (int m = 0; m < kRenderModeCount; ++m) {
-      RenderMode mode = RenderMode(m);
-      if (mode == RenderMode::Displacement && !ctx.tessellation) continue;
-      if (needsHeights(mode) && !setup.scene.hasRelief) continue;
-      std::vector<View> views = {View{mode, {{0, 0}, {width, height}}}};
-      std::vector<double> sceneMs, readbackMs;
-      renderFrame(ctx, setup, views, o.render.settings); // warm-up: first-touch of the attachments
-      for (int f = 0; f < o.frames; ++f) {
-        Frame frame = renderFrame(ctx, setup, views, o.render.settings);
-        sceneMs.push_back(frame.passMs[0].second);
-        readbackMs.push_back(frame.passMs[1].second);
-      }
-      scenePass[mode] = median(sceneMs);
-      rows.push_back({mode, {median(sceneMs), median(readbackMs)}});
+  for (int m = 0; m < kRenderModeCount; ++m) {
+    RenderMode mode = RenderMode(m);
+    if (mode == RenderMode::Displacement && !ctx.tessellation) continue;
+    if (needsHeights(mode) && !setup.scene.hasRelief) continue;
+    std::vector<View> views = {View{mode, {{0, 0}, {width, height}}}};
+    std::vector<double> sceneMs, readbackMs;
+    renderFrame(ctx, setup, views, o.render.settings); // warm-up: first-touch of the attachments
+    for (int f = 0; f < o.frames; ++f) {
+      Frame frame = renderFrame(ctx, setup, views, o.render.settings);
+      sceneMs.push_back(frame.passMs[0].second);
+      readbackMs.push_back(frame.passMs[1].second);
     }
-  } catch (...) {
-    destroyFrameSetup(ctx, setup);
-    throw;
+    scenePass[mode] = median(sceneMs);
+    rows.push_back({mode, {median(sceneMs), median(readbackMs)}});
   }
+  release.dismiss(); // released here on the normal path: the device goes with session.finish() below
   destroyFrameSetup(ctx, setup);
   for (auto& [mode, t] : rows)
     std::printf("%-13s %12.2f %12.2f %12.2f %10.2f\n", toString(mode), t.first, t.second, t.first + t.second,

@@ -4,6 +4,7 @@
 #include "cli/commands.h"
 #include "cli/option_checks.h"
 #include "cli/render_command.h"
+#include "core/scope_exit.h"
 #include "gpu/technique_report.h"
 
 #include <cstdio>
@@ -62,35 +63,31 @@ void compareReport(CompareReportOptions o) {
               width, height, ctx.deviceName.c_str(), o.render.textureSize, o.render.settings.edgePx);
   for (float depth : o.depths) {
     FrameSetup debugSetup, colourSetup;
-    try {
-      createFrameSetup(ctx, debugSetup, prepared.scene, prepared.environment, depth, width, height, true);
-      createFrameSetup(ctx, colourSetup, prepared.scene, prepared.environment, depth, width, height);
-      for (glm::vec3 camera : cameras) {
-        RenderSettings s = o.render.settings;
-        s.heightScale = depth;
-        s.view.camera = camera;
-        auto rows = measureTechniques(ctx, debugSetup, colourSetup, s, modes, float(o.render.textureSize));
-        std::printf("\ndepth %g, camera %g,%g,%g\n", depth, camera.x, camera.y, camera.z);
-        std::printf("%-13s %12s %12s %13s %10s %12s %12s\n", "mode", "normal@texel", "normal@pixel", "position p50",
-                    "p90", "silhouette %", "colour /255");
-        for (const TechniqueRow& r : rows)
-          std::printf("%-13s %12.2f %12.2f %13.2f %10.2f %12.2f %12.2f\n", toString(r.mode), r.errors.texelShadingDeg,
-                      r.errors.shadingDeg, r.errors.positionMedian, r.errors.positionP90, r.errors.silhouettePct,
-                      r.errors.colourMad);
-      }
-      if (depth == o.depths.front()) {
-        RenderSettings s = o.render.settings;
-        s.heightScale = depth;
-        std::printf("\npopping: --edge-px %g -> %g at camera 25,14,2 changes %zu pixels by more than 20/255\n",
-                    s.edgePx, s.edgePx * 1.025f, poppingPixels(ctx, colourSetup, s));
-      }
-    } catch (...) {
+    ScopeExit release([&] {
       destroyFrameSetup(ctx, debugSetup);
       destroyFrameSetup(ctx, colourSetup);
-      throw;
+    });
+    createFrameSetup(ctx, debugSetup, prepared.scene, prepared.environment, depth, width, height, true);
+    createFrameSetup(ctx, colourSetup, prepared.scene, prepared.environment, depth, width, height);
+    for (glm::vec3 camera : cameras) {
+      RenderSettings s = o.render.settings;
+      s.heightScale = depth;
+      s.view.camera = camera;
+      auto rows = measureTechniques(ctx, debugSetup, colourSetup, s, modes, float(o.render.textureSize));
+      std::printf("\ndepth %g, camera %g,%g,%g\n", depth, camera.x, camera.y, camera.z);
+      std::printf("%-13s %12s %12s %13s %10s %12s %12s\n", "mode", "normal@texel", "normal@pixel", "position p50",
+                  "p90", "silhouette %", "colour /255");
+      for (const TechniqueRow& r : rows)
+        std::printf("%-13s %12.2f %12.2f %13.2f %10.2f %12.2f %12.2f\n", toString(r.mode), r.errors.texelShadingDeg,
+                    r.errors.shadingDeg, r.errors.positionMedian, r.errors.positionP90, r.errors.silhouettePct,
+                    r.errors.colourMad);
     }
-    destroyFrameSetup(ctx, debugSetup);
-    destroyFrameSetup(ctx, colourSetup);
+    if (depth == o.depths.front()) {
+      RenderSettings s = o.render.settings;
+      s.heightScale = depth;
+      std::printf("\npopping: --edge-px %g -> %g at camera 25,14,2 changes %zu pixels by more than 20/255\n",
+                  s.edgePx, s.edgePx * 1.025f, poppingPixels(ctx, colourSetup, s));
+    }
   }
   session.finish();
 }
