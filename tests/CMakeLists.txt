@@ -66,7 +66,11 @@ else()
             -D WORKING_DIRECTORY=${CMAKE_CURRENT_BINARY_DIR} "-DTEST_ENV=${TEST_ENV}" -D TIMEOUT=1800
             -P ${CMAKE_CURRENT_SOURCE_DIR}/add_suite_tests.cmake
     VERBATIM)
-  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${SUITE_TESTS_FILE})
+  # Before the first build there is no list: ctest then shows one failing test saying so.
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/vkdemo_suite_tests_include.cmake
+       "if(EXISTS \"${SUITE_TESTS_FILE}\")\n  include(\"${SUITE_TESTS_FILE}\")\n"
+       "else()\n  add_test(vkdemo_tests_NOT_BUILT vkdemo_tests_NOT_BUILT)\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/vkdemo_suite_tests_include.cmake)
 endif()
 
 # spirv-val on every module the build produced.
