@@ -113,7 +113,11 @@ HeightsTimes runHeights(const HeightsOptions& o, bool quiet) {
   } else {
     std::unique_ptr<GpuReady> ready = gpu.get();
     HeightsStats stats;
-    integrateHeightsGpu(ready->session.ctx(), ready->pass, g, o.wrap, write, &stats);
+    try {
+      integrateHeightsGpu(ready->session.ctx(), ready->pass, g, o.wrap, write, &stats);
+    } catch (const DeviceLimitError& e) {
+      throw std::runtime_error(std::string(e.what()) + "; use --cpu");
+    }
     times.solveMs = stats.solveMs;
     times.uploadMs = stats.uploadMs;
     ready->finish();
