@@ -52,7 +52,8 @@ std::vector<std::vector<uint8_t>> normalMips(const Context& ctx, uint32_t w, uin
   }
   vkCmdCopyImageToBuffer(cmd, image.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback.buffer, uint32_t(regions.size()),
                          regions.data());
-  hostReadBarrier(cmd, VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT);
+  memoryBarrier(cmd, VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_HOST_BIT,
+                VK_ACCESS_2_HOST_READ_BIT);
   submitAndWait(ctx, cmd);
   invalidateBuffer(ctx, readback);
   std::vector<std::vector<uint8_t>> levels;
