@@ -291,6 +291,8 @@ TEST(RenderCli, BadInputGivesOneLineAndFails) {
       {"--camera", "0,30,-1"},
       {"--layers", "32,8"},
       {"--light", "0"},
+      {"--preset", "sideways"},
+      {"--preset", "grazing", "--model", std::string(VKDEMO_SOURCE_DIR) + "/assets/gltf/Avocado/Avocado.gltf"},
       {"--no-tessellation", "--mode", "displacement"},
       {"--no-tessellation", "--mode", "compare"},
       {"--mode", "pom", "-o", dir.path("missing/x.png")},

@@ -61,7 +61,7 @@ protected:
   }
 };
 
-const glm::vec3 kDefaultCamera{25.0f, 28.0f, 4.6f}, kCloseCamera{25.0f, 30.0f, 1.5f};
+const glm::vec3 kFarCamera{25.0f, 28.0f, 4.6f}, kCloseCamera{25.0f, 30.0f, 1.5f};
 
 } // namespace
 
@@ -72,8 +72,8 @@ TEST_F(TechniqueTest, EachTechniqueFixesWhatItClaims) {
   static Scene scene = makeBuiltinScene();
   const std::vector<RenderMode> modes = {RenderMode::Diffuse, RenderMode::Normal,   RenderMode::Parallax,
                                          RenderMode::Steep,   RenderMode::Pom,      RenderMode::Displacement};
-  // The shallow default at the default view, and deep relief close up (the README's table has all four).
-  for (auto [depth, camera] : {std::pair{0.025f, kDefaultCamera}, std::pair{0.05f, kCloseCamera}}) {
+  // Shallow relief from afar (the old default view), and deep relief close up (the README's table has all four).
+  for (auto [depth, camera] : {std::pair{0.025f, kFarCamera}, std::pair{0.05f, kCloseCamera}}) {
       SCOPED_TRACE("depth " + std::to_string(depth) + ", camera distance " + std::to_string(camera.z));
       auto e = measure(scene, 1024, depth, camera, modes);
       using M = RenderMode;

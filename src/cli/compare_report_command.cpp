@@ -16,7 +16,8 @@ namespace {
 
 struct CompareReportOptions {
   RenderOptions render;
-  std::vector<float> depths{0.025f, 0.05f};
+  std::vector<float> depths{0.025f, kBuiltinReliefDepth};
+  bool depthsGiven = false; // without --depths, a --preset is measured at its own depth
   std::vector<std::string> modes; // empty: every mode
 };
 
@@ -35,7 +36,7 @@ size_t poppingPixels(const Context& ctx, FrameSetup& colourSetup, RenderSettings
 }
 
 // The default view, and close up where texels are resolved and the relief is several pixels deep.
-const glm::vec3 kReportCameras[] = {{25.0f, 28.0f, 4.6f}, {25.0f, 30.0f, 1.5f}};
+const glm::vec3 kReportCameras[] = {ViewSettings{}.camera, {25.0f, 30.0f, 1.5f}};
 
 void compareReport(CompareReportOptions o) {
   uint32_t width = 0, height = 0;
@@ -55,7 +56,8 @@ void compareReport(CompareReportOptions o) {
   GpuSession session(o.render.device, true);
   Context& ctx = session.ctx();
   std::vector<glm::vec3> cameras(std::begin(kReportCameras), std::end(kReportCameras));
-  if (!o.render.camera.empty()) cameras = {o.render.settings.view.camera};
+  if (!o.render.camera.empty() || !o.render.preset.empty()) cameras = {o.render.settings.view.camera};
+  if (!o.render.preset.empty() && !o.depthsGiven) o.depths = {o.render.settings.heightScale};
   std::printf("against displacement at level 64, %ux%u, on %s; position in texels of the %d² height map; "
               "displacement adaptive at --edge-px %g\n",
               width, height, ctx.deviceName.c_str(), o.render.textureSize, o.render.settings.edgePx);
@@ -108,7 +110,8 @@ Runner addCompareReportCommand(CLI::App& app) {
   cmd->add_option("--depths", o->depths, "Relief depths to measure at")
       ->delimiter(',')
       ->capture_default_str()
-      ->check(numberIn({.lo = 0, .hi = 1e6, .loOpen = true}));
+      ->check(numberIn({.lo = 0, .hi = 1e6, .loOpen = true}))
+      ->each([o](const std::string&) { o->depthsGiven = true; });
   cmd->add_option("--modes", o->modes, "Modes to measure (default: every mode)")->delimiter(',');
   return [o, cmd] {
     if (cmd->parsed()) compareReport(*o);

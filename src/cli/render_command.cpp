@@ -29,6 +29,23 @@ std::vector<std::string> debugChannelNames() {
   return names;
 }
 
+// "a,b[,c]" as the command line takes it: the help text states the defaults the code has.
+std::string angles(std::initializer_list<float> values) {
+  std::string out;
+  char buf[32];
+  for (float v : values) {
+    std::snprintf(buf, sizeof buf, "%g", double(v));
+    out += (out.empty() ? "" : ",") + std::string(buf);
+  }
+  return out;
+}
+
+std::string presetNames() {
+  std::string names;
+  for (const ViewPreset& p : viewPresets()) names += (names.empty() ? "" : " | ") + p.name;
+  return names;
+}
+
 } // namespace
 
 void addRenderOptions(CLI::App& app, RenderOptions& o) {
@@ -62,25 +79,38 @@ void addRenderOptions(CLI::App& app, RenderOptions& o) {
                  "method; shaded with their per-fragment Gram-Schmidt)")
       ->capture_default_str()
       ->check(CLI::IsMember({"mikktspace", "average"}));
+  const ViewSettings view;
   app.add_option("--height-scale", o.settings.heightScale,
                  "Relief depth D in world units, shared by every mode (built-in scene: the slab is 4 units wide and one "
-                 "texture repeat covers 1 unit; default 0.025. Models: default 2% of the model's radius)")
+                 "texture repeat covers 1 unit; default " + angles({kBuiltinReliefDepth}) +
+                     ". Models: default 2% of the model's radius)")
       ->check(numberIn({0, 1e6}))
       ->each([&o](const std::string&) { o.heightScaleGiven = true; });
-  app.add_option("--light", o.light, "Light direction AZ,EL in degrees (default -40,35)")
+  app.add_option("--light", o.light,
+                 "Light direction AZ,EL in degrees (default " + angles({view.light.x, view.light.y}) + ")")
       ->delimiter(',')
       ->expected(2)
       ->check(numberIn({.what = "azimuth"}, 0))
       ->check(numberIn({.lo = -90, .hi = 90, .what = "elevation"}, 1));
   app.add_option("--camera", o.camera,
                  "Camera AZ,EL[,DIST]: degrees around and above the target, distance in world units. Azimuth 0, "
-                 "elevation 0 looks from +Z toward -Z (glTF's front view). Default 25,28,4.6 on the built-in scene; "
-                 "0,0 framing the whole model with --model")
+                 "elevation 0 looks from +Z toward -Z (glTF's front view). Default " +
+                     angles({view.camera.x, view.camera.y, view.camera.z}) +
+                     " on the built-in scene; 0,0 framing the whole model with --model")
       ->delimiter(',')
       ->expected(2, 3)
       ->check(numberIn({.what = "azimuth"}, 0))
       ->check(numberIn({.lo = -90, .hi = 90, .loOpen = true, .hiOpen = true, .what = "elevation"}, 1))
       ->check(numberIn({.lo = 0, .hi = 1e7, .loOpen = true, .hiOpen = true, .what = "distance"}, 2));
+  app.add_option("--preset", o.preset,
+                 "Built-in scene: camera, light and relief depth together: " + presetNames() +
+                     " (grazing: where each technique fails, README). --camera, --light and --height-scale "
+                     "given with it override its parts")
+      ->check(CLI::IsMember([] {
+        std::vector<std::string> names;
+        for (const ViewPreset& p : viewPresets()) names.push_back(p.name);
+        return names;
+      }()));
   app.add_option("--layers", o.layers, "steep/pom: MIN,MAX layers, chosen by view angle (default 8,48)")
       ->delimiter(',')
       ->expected(2)
@@ -109,6 +139,15 @@ void resolveRenderOptions(RenderOptions& o, uint32_t& width, uint32_t& height) {
   if (width == 0 || height == 0) throw std::runtime_error("--size " + o.size + ": width and height must be at least 1");
   if (o.mode == "compare" && (width < 2 || height < 2))
     throw std::runtime_error("--size " + o.size + ": compare needs at least 2x2");
+  if (!o.preset.empty()) {
+    if (!o.model.empty())
+      throw std::runtime_error("--preset " + o.preset + ": only for the built-in scene (a model is framed by its bounds)");
+    // The preset first, so that the options given with it override its parts.
+    const ViewPreset& p = viewPreset(o.preset);
+    o.settings.view.camera = p.camera;
+    o.settings.view.light = p.light;
+    if (!o.heightScaleGiven) o.settings.heightScale = p.reliefDepth;
+  }
   // Each number was range-checked as it was parsed (addRenderOptions).
   if (!o.light.empty()) o.settings.view.light = {o.light[0], o.light[1]};
   if (!o.camera.empty()) {

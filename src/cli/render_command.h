@@ -21,6 +21,7 @@ struct RenderOptions {
   std::string environment; // equirectangular EXR/HDR; empty: the built-in sky
   std::string debug = "none";
   std::string tangents = "mikktspace"; // for models without TANGENT
+  std::string preset;                  // a ViewPreset's name; empty: the defaults
   RenderSettings settings;
   bool heightScaleGiven = false;
   bool modeGiven = false; // a model without heights defaults to `normal`, not `parallax`

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace vkdemo {
 
@@ -20,6 +21,26 @@ glm::mat4 viewProjection(const ViewSettings& view, float aspect) {
   glm::mat4 proj = glm::perspective(glm::radians(view.fovYDeg), aspect, view.nearPlane, view.farPlane);
   proj[1][1] *= -1.0f; // GLM's clip space has y up; Vulkan's framebuffer has y down
   return proj * glm::lookAt(cameraPosition(view), view.target, glm::vec3(0, 1, 0));
+}
+
+const std::vector<ViewPreset>& viewPresets() {
+  static const std::vector<ViewPreset> presets = {
+      {"default", ViewSettings{}.camera, ViewSettings{}.light, kBuiltinReliefDepth},
+      // A lower camera, a light 10° up and deeper relief: the far slab is seen at grazing angles
+      // (parallax smears, steep's layers show as steps), the cylinder's straight outline is POM's,
+      // and the cap is seen from just above its rim, where displacement's split vertices part.
+      {"grazing", {30.0f, 18.0f, 2.8f}, {-60.0f, 10.0f}, 0.08f},
+  };
+  return presets;
+}
+
+const ViewPreset& viewPreset(const std::string& name) {
+  std::string names;
+  for (const ViewPreset& p : viewPresets()) {
+    if (p.name == name) return p;
+    names += (names.empty() ? "" : ", ") + p.name;
+  }
+  throw std::runtime_error("--preset " + name + ": unknown preset (" + names + ")");
 }
 
 void frameBounds(ViewSettings& view, const glm::vec3& center, float radius, float distance) {

@@ -3,15 +3,38 @@
 
 #include <glm/glm.hpp>
 
+#include <string>
+#include <vector>
+
 namespace vkdemo {
 
+// The built-in scene's defaults, chosen by measurement (README, "The default view"): close
+// enough and deep enough that each step of the compare figure shows (normal mapping against POM
+// 22.7/255, four times the old default's spread), with the whole cylinder and its silhouette in view.
 struct ViewSettings {
-  glm::vec2 light{-40.0f, 35.0f};          // azimuth, elevation in degrees
-  glm::vec3 camera{25.0f, 28.0f, 4.6f};    // azimuth, elevation in degrees, distance in world units
+  glm::vec2 light{-60.0f, 25.0f};          // azimuth, elevation in degrees
+  glm::vec3 camera{25.0f, 22.0f, 3.2f};    // azimuth, elevation in degrees, distance in world units
   glm::vec3 target{0.0f, 0.25f, 0.0f};
   float fovYDeg = 40.0f;
   float nearPlane = 0.05f, farPlane = 100.0f; // world units
 };
+
+// Relief depth of the built-in scene in world units: two fifths of a cobble's width (0.125).
+constexpr float kBuiltinReliefDepth = 0.05f;
+
+// A named view of the built-in scene (`--preset`): camera, light and relief depth together;
+// explicit options override each part.
+struct ViewPreset {
+  std::string name;
+  glm::vec3 camera;
+  glm::vec2 light;
+  float reliefDepth;
+};
+// "default": the defaults above. "grazing": a low view and light where each technique's failure
+// shows (README, "Where each technique fails").
+const std::vector<ViewPreset>& viewPresets();
+// Throws with the list of names when `name` is not a preset.
+const ViewPreset& viewPreset(const std::string& name);
 
 // The view of a model: aimed at the centre of its bounding sphere of `radius`, from `distance`
 // (≤ 0: far enough to frame the whole sphere), with near and far planes that hug the sphere

@@ -31,8 +31,8 @@ constexpr int kDebugChannelCount = 9;
 const char* toString(DebugChannel channel);
 
 struct RenderSettings {
-  // Relief depth D in world units, shared by every mode: a fifth of a cobble's width (0.125).
-  float heightScale = 0.025f;
+  // Relief depth D in world units, shared by every mode.
+  float heightScale = kBuiltinReliefDepth;
   glm::vec2 layers{8.0f, 48.0f};    // steep / pom: min, max layers (by view angle)
   bool shadows = false;             // pom self-shadowing
   float tessLevel = 0.0f;           // displacement: fixed level, 0 = adaptive
