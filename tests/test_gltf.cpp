@@ -157,6 +157,7 @@ protected:
   // (a sphere of real geometry seen off-axis shows other normals at a pixel than a flat cell does).
   static ViewSettings frontView(const Scene& scene, float azimuth = 0.0f, float elevation = 0.0f, float fovYDeg = 40.0f) {
     ViewSettings v;
+    v.light = kModelLight; // as `vkdemo --model` lights it
     v.fovYDeg = fovYDeg;
     v.camera = {azimuth, elevation, 0.0f};
     Bounds b = sceneBounds(scene);

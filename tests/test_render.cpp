@@ -150,14 +150,23 @@ TEST_F(RenderTest, BumpMatchesNormalMapping) {
 
 // SPEC.md §1: every mode approximates the displaced surface. With displacement at a high fixed
 // level as the reference, each cheaper technique is further from it: pom < parallax < normal < diffuse.
+// One pixel metric ranks so only for shallow relief seen from afar (at depth 0.05 the right normal
+// in the wrong place costs more than none: README, "What each technique fixes"), so this pins
+// the view that was the default when the ladder was measured.
 TEST_F(RenderTest, ApproximationLadderAgainstDisplacement) {
-  RenderSettings reference;
+  RenderSettings shallow;
+  shallow.heightScale = 0.025f;
+  shallow.view.camera = {25.0f, 28.0f, 4.6f};
+  shallow.view.light = {-40.0f, 35.0f};
+  destroyFrameSetup(ctx, setup);
+  createFrameSetup(ctx, setup, scene(), sky(), shallow.heightScale, kWidth, kHeight);
+  RenderSettings reference = shallow;
   reference.tessLevel = 64.0f;
   auto truth = render("displacement", reference);
-  auto mask = erode(coverage(render("diffuse")), 2);
+  auto mask = erode(coverage(render("diffuse", shallow)), 2);
   std::map<std::string, double> error;
   for (const char* mode : {"diffuse", "normal", "parallax", "pom"}) {
-    error[mode] = meanAbsDiff(render(mode), truth, mask);
+    error[mode] = meanAbsDiff(render(mode, shallow), truth, mask);
     std::printf("error against displacement (level 64): %-9s %.2f / 255\n", mode, error[mode]);
   }
   EXPECT_LT(error["pom"], error["parallax"]);
@@ -209,7 +218,7 @@ TEST_F(RenderTest, DisplacementCoversTheSurfaceWithoutHolesOrCracks) {
       std::printf("displacement, camera distance %.1f, level %s: %zu of %zu interior pixels not drawn\n",
                   view.view.camera.z, level > 0 ? "64" : "adaptive", holes, count(inside));
       EXPECT_GT(count(inside), kWidth * kHeight / 5);
-      // A correct build draws every one (0 of 24429 and 0 of 54120 on lavapipe); giving each
+      // A correct build draws every one (0 of 34367 and 0 of 54120 on lavapipe); giving each
       // edge the patch's largest level instead opens cracks between patches.
       EXPECT_EQ(holes, 0u) << "level " << level;
     }

@@ -87,7 +87,8 @@ void addRenderOptions(CLI::App& app, RenderOptions& o) {
       ->check(numberIn({0, 1e6}))
       ->each([&o](const std::string&) { o.heightScaleGiven = true; });
   app.add_option("--light", o.light,
-                 "Light direction AZ,EL in degrees (default " + angles({view.light.x, view.light.y}) + ")")
+                 "Light direction AZ,EL in degrees (default " + angles({view.light.x, view.light.y}) +
+                     " on the built-in scene, " + angles({kModelLight.x, kModelLight.y}) + " with --model)")
       ->delimiter(',')
       ->expected(2)
       ->check(numberIn({.what = "azimuth"}, 0))
@@ -218,8 +219,9 @@ PreparedScene prepareScene(RenderOptions& o, bool withEnvironment) {
       for (const SceneMaterial& m : p.scene.materials)
         if (m.height.present() && m.heightScale > 0.0f) o.settings.heightScale = m.heightScale;
   }
-  // Models: front view (glTF's +Z) unless asked otherwise, framed to their bounds.
+  // Models: front view (glTF's +Z) and their own light unless asked otherwise, framed to their bounds.
   if (o.camera.empty()) o.settings.view.camera = {0.0f, 0.0f, 0.0f};
+  if (o.light.empty()) o.settings.view.light = kModelLight;
   frameBounds(o.settings.view, bounds.center(), bounds.radius(), o.camera.size() == 3 ? o.camera[2] : 0.0f);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   std::printf("loaded %s: %zu triangles in %zu primitives, %zu materials; tangents from the file for %zu, computed (%s) "

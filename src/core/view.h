@@ -19,6 +19,10 @@ struct ViewSettings {
   float nearPlane = 0.05f, farPlane = 100.0f; // world units
 };
 
+// A model's light unless --light is given (its camera is framed: frameBounds): from the upper
+// left, in front, where the built-in scene's is low and from the side for the relief.
+inline const glm::vec2 kModelLight{-40.0f, 35.0f};
+
 // Relief depth of the built-in scene in world units: two fifths of a cobble's width (0.125).
 constexpr float kBuiltinReliefDepth = 0.05f;
 
