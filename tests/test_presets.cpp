@@ -144,9 +144,11 @@ std::vector<float> readPixels(const std::string& path) {
 
 } // namespace
 
-// A preset sets camera, light and depth; what is given with it wins, part by part (two camera
-// numbers keep the preset's distance).
+// A preset sets camera, light and depth: the same pixels as its values given by hand. What is
+// given with it wins, part by part (two camera numbers keep the preset's distance).
 TEST(PresetCli, ExplicitOptionsOverrideThePreset) {
+  const ViewPreset& grazing = viewPreset("grazing");
+  auto pair = [](float a, float b) { return std::to_string(a) + "," + std::to_string(b); };
   TempDir dir;
   auto run = [&](const std::string& name, std::vector<std::string> args) {
     args.insert(args.end(), {"--mode", "normal", "--size", "96x54", "-o", dir.path(name)});
@@ -154,9 +156,14 @@ TEST(PresetCli, ExplicitOptionsOverrideThePreset) {
     EXPECT_EQ(r.exitCode, 0) << r.err;
     return r;
   };
-  run("preset.png", {"--preset", "grazing", "--camera", "10,30", "--light", "-40,35"});
-  run("explicit.png", {"--camera", "10,30,2.8", "--height-scale", "0.08", "--light", "-40,35"});
   run("grazing.png", {"--preset", "grazing"});
+  run("by-hand.png", {"--camera", pair(grazing.camera.x, grazing.camera.y) + "," + std::to_string(grazing.camera.z),
+                      "--light", pair(grazing.light.x, grazing.light.y), "--height-scale",
+                      std::to_string(grazing.reliefDepth)});
+  EXPECT_EQ(readPixels(dir.path("grazing.png")), readPixels(dir.path("by-hand.png")));
+  run("preset.png", {"--preset", "grazing", "--camera", "10,30", "--light", "-40,35"});
+  run("explicit.png", {"--camera", "10,30," + std::to_string(grazing.camera.z), "--height-scale",
+                       std::to_string(grazing.reliefDepth), "--light", "-40,35"});
   EXPECT_EQ(readPixels(dir.path("preset.png")), readPixels(dir.path("explicit.png")));
   EXPECT_NE(readPixels(dir.path("preset.png")), readPixels(dir.path("grazing.png")));
   auto r = run("depth.png", {"--preset", "grazing", "--height-scale", "0.03"});
