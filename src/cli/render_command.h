@@ -22,6 +22,7 @@ struct RenderOptions {
   std::string debug = "none";
   std::string tangents = "mikktspace"; // for models without TANGENT
   std::string specularAa = "on";
+  std::string preset;                  // a ViewPreset's name; empty: the defaults
   RenderSettings settings;
   bool heightScaleGiven = false;
   bool modeGiven = false; // a model without heights defaults to `normal`, not `parallax`
