@@ -61,6 +61,13 @@ void createBuffer(const Context& ctx, Buffer& buffer, VkDeviceSize size, VkBuffe
     // Where the mapping is ordinary host memory (lavapipe, integrated GPUs) nothing has touched
     // it yet; on a device's own memory the hint is refused.
     adviseHugePages(buffer.mapped, size_t(size));
+  } else if ((buffer.memoryFlags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT) && size >= (VkDeviceSize(4) << 20)) {
+    // Device memory the host could map is host memory (lavapipe, unified memory): advised the
+    // same way through a mapping made only for that.
+    void* p = nullptr;
+    VK_CHECK(vkMapMemory(ctx.device, buffer.memory, 0, VK_WHOLE_SIZE, 0, &p));
+    adviseHugePages(p, size_t(size));
+    vkUnmapMemory(ctx.device, buffer.memory);
   }
 }
 
