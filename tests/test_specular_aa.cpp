@@ -151,9 +151,13 @@ TEST_F(SpecularAaTest, ChangesNothingWhereTheNormalMapIsNotMinified) {
   Scene scene = makeBuiltinScene(64);
   static EnvironmentImage sky = makeSkyEnvironment();
   constexpr uint32_t kSize = 128;
+  // Shallow relief: at the default depth displacement's stone walls stand steep enough to be
+  // seen at a slant, and there the footprint rightly reaches level 1.
+  constexpr float kDepth = 0.025f;
   FrameSetup setup;
-  createFrameSetup(ctx, setup, scene, sky, RenderSettings{}.heightScale, kSize, kSize);
+  createFrameSetup(ctx, setup, scene, sky, kDepth, kSize, kSize);
   RenderSettings on;
+  on.heightScale = kDepth;
   on.view.camera = {0.0f, 80.0f, 1.2f};
   on.view.target = {-1.0f, 0.0f, 1.0f}; // away from the cylinder
   on.view.light = {180.0f, 60.0f};      // the highlight in view
