@@ -88,6 +88,19 @@ vec2 coupling(bool scratch, int offset, int w, int h, Axis ax, Axis ay, int x, i
   return vec2(sum, degree);
 }
 
+// (L u)_a = Σ_b c_ab (u_a − u_b) from u, differences first, in the reference's order (laplacian()
+// in core/heights.cpp says why: the other form's rounding is 10⁻⁴ of the relief at 4096²).
+float laplacian(int offset, int w, int h, Axis ax, Axis ay, int x, int y) {
+  ivec4 n = neighbours(x, y, w, h);
+  const float here = texelFetch(uRead, offset + y * w + x).x;
+  float sum = 0.0;
+  if (n.x >= 0) sum += axisCoupling(ax, x, n.x, false) * (here - texelFetch(uRead, offset + y * w + n.x).x);
+  if (n.y >= 0) sum += axisCoupling(ax, x, n.y, true) * (here - texelFetch(uRead, offset + y * w + n.y).x);
+  if (n.z >= 0) sum += axisCoupling(ay, y, n.z, false) * (here - texelFetch(uRead, offset + n.z * w + x).x);
+  if (n.w >= 0) sum += axisCoupling(ay, y, n.w, true) * (here - texelFetch(uRead, offset + n.w * w + x).x);
+  return sum;
+}
+
 // Interpolation on one axis between the coarse centres around fine cell i's centre: (i0, i1, t).
 void coarseTap(Axis fine, Axis coarse, int i, out int i0, out int i1, out float t) {
   t = 0.0;
@@ -192,10 +205,7 @@ void restrictOne(int x, int y, int fo, int fw, int fh, int co, int cw, Axis fax,
     for (int fx = x * sx; fx < min(x * sx + sx, fw); ++fx) {
       int i = fo + fy * fw + fx;
       float r = texelFetch(fRead, i).x;
-      if (p.flag == 1u) {
-        vec2 c = coupling(false, fo, fw, fh, fax, fay, fx, fy);
-        r -= c.y * texelFetch(uRead, i).x - c.x;
-      }
+      if (p.flag == 1u) r -= laplacian(fo, fw, fh, fax, fay, fx, fy);
       float a = axisWidth(fax, fx) * axisWidth(fay, fy);
       sum += a * r;
       area += a;
@@ -231,7 +241,6 @@ void restrict4(int k, int y, int fo, int fw, int fh, int co, int cw, Axis fax, A
   }
   const float cx = 1.0 / float(1 << fax.shift) / float(1 << fax.shift);
   const float cy = 1.0 / float(1 << fay.shift) / float(1 << fay.shift);
-  const float degree = ((cx + cx) + cy) + cy;
   const float a = axisWidth(fax, x0) * axisWidth(fay, fy);
   vec4 rows[4]; // fine rows fy − 1 … fy + 2
   for (int r = 0; r < 4; ++r) rows[r] = texelFetch(uRead4, (fo + (fy - 1 + r) * fw + x0) >> 2);
@@ -243,11 +252,11 @@ void restrict4(int k, int y, int fo, int fw, int fh, int co, int cw, Axis fax, A
       vec4 here = rows[r + 1];
       vec4 left = vec4(texelFetch(uRead, row + x0 - 1).x, here.xyz);
       vec4 right = vec4(here.yzw, texelFetch(uRead, row + x0 + 4).x);
-      vec4 sum = cx * left;
-      sum += cx * right;
-      sum += cy * rows[r];
-      sum += cy * rows[r + 2];
-      f -= degree * here - sum;
+      vec4 lu = cx * (here - left);
+      lu += cx * (here - right);
+      lu += cy * (here - rows[r]);
+      lu += cy * (here - rows[r + 2]);
+      f -= lu;
     }
     res[r] = f;
   }

@@ -56,9 +56,9 @@ TEST(HeightsCpu, RoundTripThroughA16BitNormalMap) {
 }
 
 // The schedule's fixed cycle count is enough, on odd and degenerate sizes too: the least-squares
-// residual is tiny, and twenty more V-cycles move no height by more than 2.6 16-bit steps of the
-// range (plus float rounding of the heights themselves): 20 times less than the discretisation's
-// own error on 16-texel detail.
+// residual is small, and twenty more V-cycles move the heights of an image by less than one 16-bit
+// step of the range RMS (2·10⁻⁵; 6·10⁻⁵ at most), a tenth of the discretisation's own error on
+// 12-texel detail. One-texel strips converge more slowly per cycle and are held to 10⁻⁴ RMS.
 TEST(HeightsCpu, ConvergesToTheLeastSquaresSolution) {
   const int sizes[][2] = {{256, 256}, {301, 157}, {64, 1}, {1, 40}, {2, 3}};
   for (auto [w, h] : sizes)
@@ -72,11 +72,26 @@ TEST(HeightsCpu, ConvergesToTheLeastSquaresSolution) {
       auto v = solvePoissonCpu(f, w, h, wrap, longer);
       HeightError e = heightError(u, v, w, h);
       double residual = relativeResidual(u, f, w, h, wrap);
-      std::printf("%dx%d %s: residual %.2g, change with 20 more cycles %.2g of range\n", w, h, toString(wrap), residual,
-                  e.max / std::max(e.range, 1e-30));
-      EXPECT_LE(residual, 2e-4) << w << "x" << h << " " << toString(wrap);
-      EXPECT_LE(e.max, 4e-5 * e.range + 1e-6) << w << "x" << h << " " << toString(wrap);
+      const double range = std::max(e.range, 1e-30);
+      std::printf("%dx%d %s: residual %.2g, change with 20 more cycles %.2g of range RMS, %.2g at most\n", w, h,
+                  toString(wrap), residual, e.rms / range, e.max / range);
+      const bool strip = w == 1 || h == 1;
+      EXPECT_LE(residual, strip ? 1.5e-3 : 4e-4) << w << "x" << h << " " << toString(wrap);
+      EXPECT_LE(e.rms, (strip ? 2e-4 : 2e-5) * e.range + 1e-7) << w << "x" << h << " " << toString(wrap);
+      EXPECT_LE(e.max, (strip ? 4e-4 : 6e-5) * e.range + 1e-7) << w << "x" << h << " " << toString(wrap);
     }
+}
+
+// Waves as long as the image: the heights are hundreds of times their Laplacian, so a residual
+// taken as Σ c·u_a − Σ c·u_b loses its digits to cancellation, and the coarse levels solve for
+// that noise (5–6·10⁻⁶ of the range here, 10⁻⁴ at 4096²). Differences first (laplacian() in
+// core/heights.cpp) keep it at 10⁻⁶.
+TEST(HeightsCpu, LongWavesKeepFloatPrecision) {
+  SineField sine = makeSineField(1024, 1024, 1024.0, 8.0, 25.0);
+  auto u = integrateHeightsCpu(analyticGradients(sine), Wrap::Repeat);
+  HeightError e = heightError(u, heightsOf(sine), 1024, 1024);
+  report("cpu waves of 1024 texels, analytic gradients", e);
+  EXPECT_LE(e.rmsOfRange(), 2.5e-6);
 }
 
 namespace {

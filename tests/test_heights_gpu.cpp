@@ -60,3 +60,12 @@ TEST_F(HeightsGpu, AnalyticGradientsGiveTheFieldBack) {
     EXPECT_LE(e.rmsOfRange(), 1e-3);
   }
 }
+
+// As HeightsCpu.LongWavesKeepFloatPrecision: the shader's residuals take differences first too.
+TEST_F(HeightsGpu, LongWavesKeepFloatPrecision) {
+  SineField sine = makeSineField(1024, 1024, 1024.0, 8.0, 25.0);
+  auto u = integrateHeightsGpu(ctx, pass, analyticGradients(sine), Wrap::Repeat);
+  HeightError e = heightError(u, sine.sample().h, 1024, 1024);
+  report("gpu waves of 1024 texels, analytic gradients", e);
+  EXPECT_LE(e.rmsOfRange(), 2.5e-6);
+}

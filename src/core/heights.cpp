@@ -83,6 +83,22 @@ Coupling coupling(const float* u, const LevelView& v, int x, int y, Wrap wrap) {
   return c;
 }
 
+// (L u)_a = Σ_b c_ab (u_a − u_b), the differences taken first: u is smooth, so u_a − u_b is exact
+// in float and far smaller than u. The form Σ c u_a − Σ c u_b cancels two sums the size of u,
+// and at 4096² that rounding, restricted and solved on the coarse levels, left each V-cycle an
+// error of 10⁻⁴ of the relief (FMG alone was better than FMG and two V-cycles).
+float laplacian(const float* u, const LevelView& v, int x, int y, Wrap wrap) {
+  const int w = v.level.width;
+  Neighbours n = neighbours(x, y, w, v.level.height, wrap);
+  const float here = u[size_t(y) * w + x];
+  float sum = 0;
+  if (n.left >= 0) sum += axisCoupling(v.ax, x, n.left, false) * (here - u[size_t(y) * w + n.left]);
+  if (n.right >= 0) sum += axisCoupling(v.ax, x, n.right, true) * (here - u[size_t(y) * w + n.right]);
+  if (n.up >= 0) sum += axisCoupling(v.ay, y, n.up, false) * (here - u[size_t(n.up) * w + x]);
+  if (n.down >= 0) sum += axisCoupling(v.ay, y, n.down, true) * (here - u[size_t(n.down) * w + x]);
+  return sum;
+}
+
 template <class F> void forRows(int height, F body) {
   tbb::parallel_for(0, height, [&](int y) { body(y); });
 }
@@ -113,11 +129,7 @@ void restrictDown(const LevelView& fine, const LevelView& coarse, const float* u
       for (int y = J * sy; y < std::min(J * sy + sy, fh); ++y)
         for (int x = I * sx; x < std::min(I * sx + sx, fw); ++x) {
           size_t i = size_t(y) * fw + x;
-          float r = f[i];
-          if (residual) {
-            Coupling c = coupling(u, fine, x, y, wrap);
-            r -= c.degree * u[i] - c.sum;
-          }
+          float r = residual ? f[i] - laplacian(u, fine, x, y, wrap) : f[i];
           float a = fine.ax.width(x) * fine.ay.width(y);
           sum += a * r;
           area += a;

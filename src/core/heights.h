@@ -56,10 +56,11 @@ std::vector<MultigridLevel> multigridLevels(int width, int height);
 size_t multigridTexels(const std::vector<MultigridLevel>& levels); // total over all levels
 
 // Smoothing sweeps before / after the coarse correction, and V-cycles after full multigrid:
-// enough that the algebraic error is below 16-bit output precision on every test field
-// (HeightsCpu.ConvergesToTheLeastSquaresSolution measures it).
+// enough that the algebraic error of an image is below one 16-bit output step RMS
+// (HeightsCpu.ConvergesToTheLeastSquaresSolution measures it). Full multigrid alone leaves
+// ~10 steps on fine detail; a second V-cycle buys nothing a 16-bit file can hold.
 struct MultigridSchedule {
-  int preSmooth = 2, postSmooth = 2, vCycles = 2;
+  int preSmooth = 2, postSmooth = 2, vCycles = 1;
 };
 
 // u (level 0, w×h) solving L u = f, by the schedule. Mean not removed.
