@@ -193,6 +193,163 @@ void smooth4(int x0, int row0, int fo, int fw, int fh, Axis fax, Axis fay) {
   }
 }
 
+// HEIGHTS_SWEEP4: both colours of a sweep in one pass, src → dst, with the same sums as
+// HEIGHTS_SMOOTH4's colour 0 then colour 1. The black update reads the red values of its row and
+// the rows above and below, so each invocation recomputes those (one row ahead as it walks down,
+// and at the taps left and right of its four columns) instead of reading them from a pass
+// before: llvmpipe's half-sweeps are bound by memory, and this reads u and f once a sweep, not
+// twice, and writes once.
+struct Taps {
+  vec4 c;     // columns x0 … x0+3
+  float l, r; // the taps left of x0 and right of x0+3 (0 where there is none)
+};
+
+struct SweepBlock {
+  int x0, fo, fw, fh;
+  int xl, xr, xll, xrr; // left of x0, right of x0+3, left of xl, right of xr (−1: none)
+  vec4 cl, cr;          // horizontal couplings of the four columns to their left and right
+  float cll, clr, crl, crr; // of column xl to xll and to x0; of column xr to x0+3 and to xrr
+  Axis fay;
+};
+
+Taps srcTaps(SweepBlock b, int y) {
+  const int row = b.fo + y * b.fw;
+  Taps t;
+  t.c = fetch4(false, row + b.x0);
+  t.l = b.xl >= 0 ? fetch1(false, row + b.xl) : 0.0;
+  t.r = b.xr >= 0 ? fetch1(false, row + b.xr) : 0.0;
+  return t;
+}
+
+const Taps kNoTaps = Taps(vec4(0.0), 0.0, 0.0);
+
+// One texel's Gauss–Seidel value from its four neighbours, in coupling()'s order; `keep` where
+// it has no pairs.
+float relax1(float cLeft, float left, float cRight, float right, float cUp, float up, float cDown, float down, float f,
+             float keep) {
+  float sum = 0.0, degree = 0.0;
+  sum += cLeft * left;
+  degree += cLeft;
+  sum += cRight * right;
+  degree += cRight;
+  sum += cUp * up;
+  degree += cUp;
+  sum += cDown * down;
+  degree += cDown;
+  return degree > 0.0 ? (sum + f) / degree : keep;
+}
+
+// Columns x0 … x0+3 of row y after the colour-`colour` half-sweep, from that half-sweep's input:
+// the row (its taps the left and right neighbours) and the rows above and below (their indices
+// up, down; −1 for none). The sums are HEIGHTS_SMOOTH4's, in its order.
+vec4 relaxColumns(SweepBlock b, int y, int up, int down, Taps above, Taps here, Taps below, uint colour) {
+  const float cu = up >= 0 ? axisCoupling(b.fay, y, up, false) : 0.0;
+  const float cd = down >= 0 ? axisCoupling(b.fay, y, down, true) : 0.0;
+  vec4 sum = vec4(0.0), degree = vec4(0.0);
+  sum += b.cl * vec4(here.l, here.c.xyz);
+  degree += b.cl;
+  sum += b.cr * vec4(here.c.yzw, here.r);
+  degree += b.cr;
+  sum += cu * above.c;
+  degree += cu;
+  sum += cd * below.c;
+  degree += cd;
+  vec4 updated = (sum + texelFetch(fRead4, (b.fo + y * b.fw + b.x0) >> 2)) / degree;
+  bvec4 mine = equal((uvec4(0u, 1u, 2u, 3u) + uint(y)) & 1u, uvec4(colour));
+  return mix(here.c, updated, bvec4(mine.x && degree.x > 0.0, mine.y && degree.y > 0.0, mine.z && degree.z > 0.0,
+                                    mine.w && degree.w > 0.0));
+}
+
+// Row y after the red (colour 0) half-sweep, taps included, from the source rows.
+Taps redRow(SweepBlock b, int y, int up, int down, Taps above, Taps here, Taps below) {
+  Taps t;
+  t.c = relaxColumns(b, y, up, down, above, here, below, 0u);
+  const int row = b.fo + y * b.fw;
+  const float cu = up >= 0 ? axisCoupling(b.fay, y, up, false) : 0.0;
+  const float cd = down >= 0 ? axisCoupling(b.fay, y, down, true) : 0.0;
+  t.l = here.l;
+  if (b.xl >= 0 && ((b.xl + y) & 1) == 0) {
+    const float farL = b.xll >= 0 ? fetch1(false, row + b.xll) : 0.0;
+    t.l = relax1(b.cll, farL, b.clr, here.c.x, cu, above.l, cd, below.l, texelFetch(fRead, row + b.xl).x, here.l);
+  }
+  t.r = here.r;
+  if (b.xr >= 0 && ((b.xr + y) & 1) == 0) {
+    const float farR = b.xrr >= 0 ? fetch1(false, row + b.xrr) : 0.0;
+    t.r = relax1(b.crl, here.c.w, b.crr, farR, cu, above.r, cd, below.r, texelFetch(fRead, row + b.xr).x, here.r);
+  }
+  return t;
+}
+
+void sweep4(int x0, int row0, int fo, int fw, int fh, Axis fax, Axis fay) {
+  SweepBlock b;
+  b.x0 = x0;
+  b.fo = fo;
+  b.fw = fw;
+  b.fh = fh;
+  b.fay = fay;
+  b.cl = vec4(0.0);
+  b.cr = vec4(0.0);
+  for (int k = 0; k < 4; ++k) {
+    ivec4 n = neighbours(x0 + k, 0, fw, fh);
+    if (n.x >= 0) b.cl[k] = axisCoupling(fax, x0 + k, n.x, false);
+    if (n.y >= 0) b.cr[k] = axisCoupling(fax, x0 + k, n.y, true);
+  }
+  b.xl = neighbours(x0, 0, fw, fh).x;
+  b.xr = neighbours(x0 + 3, 0, fw, fh).y;
+  b.xll = -1;
+  b.xrr = -1;
+  b.cll = 0.0;
+  b.clr = 0.0;
+  b.crl = 0.0;
+  b.crr = 0.0;
+  if (b.xl >= 0) { // its right neighbour is x0
+    ivec4 n = neighbours(b.xl, 0, fw, fh);
+    b.xll = n.x;
+    if (n.x >= 0) b.cll = axisCoupling(fax, b.xl, n.x, false);
+    b.clr = axisCoupling(fax, b.xl, n.y, true);
+  }
+  if (b.xr >= 0) { // its left neighbour is x0 + 3
+    ivec4 n = neighbours(b.xr, 0, fw, fh);
+    b.xrr = n.y;
+    b.crl = axisCoupling(fax, b.xr, n.x, false);
+    if (n.y >= 0) b.crr = axisCoupling(fax, b.xr, n.y, true);
+  }
+  const int rowEnd = min(row0 + HEIGHTS_ROWS, fh);
+
+  // The red rows above row0 and at row0. On both edge modes down(up(r)) = r and up(down(r)) = r,
+  // so from there the source rows slide down one row ahead of the red ones.
+  ivec4 n0 = neighbours(0, row0, fw, fh);
+  Taps srcHere = srcTaps(b, row0);
+  Taps srcBelow = n0.w >= 0 ? srcTaps(b, n0.w) : kNoTaps;
+  Taps srcAbove = n0.z >= 0 ? srcTaps(b, n0.z) : kNoTaps;
+  Taps redAbove = kNoTaps;
+  if (n0.z >= 0) {
+    ivec4 nu = neighbours(0, n0.z, fw, fh);
+    redAbove = redRow(b, n0.z, nu.z, nu.w, nu.z >= 0 ? srcTaps(b, nu.z) : kNoTaps, srcAbove, srcHere);
+  }
+  Taps redHere = redRow(b, row0, n0.z, n0.w, srcAbove, srcHere, srcBelow);
+  [[unroll]] for (int i = 0; i < HEIGHTS_ROWS; ++i) {
+    const int y = row0 + i;
+    if (y >= rowEnd) break;
+    // Here srcHere is row y and srcBelow row down(y).
+    ivec4 n = neighbours(0, y, fw, fh);
+    Taps redBelow = kNoTaps;
+    if (n.w >= 0) {
+      ivec4 nd = neighbours(0, n.w, fw, fh);
+      Taps srcBelowBelow = nd.w >= 0 ? srcTaps(b, nd.w) : kNoTaps;
+      redBelow = redRow(b, n.w, nd.z, nd.w, srcHere, srcBelow, srcBelowBelow);
+      srcHere = srcBelow;
+      srcBelow = srcBelowBelow;
+    }
+    vec4 v = relaxColumns(b, y, n.z, n.w, redAbove, redHere, redBelow, 1u);
+    const int i4 = (fo + y * fw + x0) >> 2;
+    if (FROM_SCRATCH == 1) imageStore(uWrite4, i4, v);
+    else imageStore(sWrite4, i4, v);
+    redAbove = redHere;
+    redHere = redBelow;
+  }
+}
+
 // Whole cells lo … hi on an axis (all but an odd size's last): between them couplings are
 // 1/4^shift, centres 2^shift apart, and nothing wraps.
 bool whole(Axis a, int lo, int hi) { return lo >= 0 && hi < (a.n0 >> a.shift); }
@@ -323,7 +480,11 @@ void main() {
   const Axis fax = Axis(int(p.imageWidth), int(p.fineShiftX), fw), fay = Axis(int(p.imageHeight), int(p.fineShiftY), fh);
   const Axis cax = Axis(int(p.imageWidth), int(p.coarseShiftX), cw), cay = Axis(int(p.imageHeight), int(p.coarseShiftY), ch);
 
-  if (KERNEL == HEIGHTS_SMOOTH4) {
+  if (KERNEL == HEIGHTS_SWEEP4) {
+    const int x0 = x * 4, row0 = y * HEIGHTS_ROWS;
+    if (x0 >= fw || row0 >= fh) return;
+    sweep4(x0, row0, fo, fw, fh, fax, fay);
+  } else if (KERNEL == HEIGHTS_SMOOTH4) {
     const int x0 = x * 4, row0 = y * HEIGHTS_ROWS;
     if (x0 >= fw || row0 >= fh) return;
     smooth4(x0, row0, fo, fw, fh, fax, fay);

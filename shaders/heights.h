@@ -23,6 +23,7 @@ using uint = std::uint32_t;
 #define HEIGHTS_SMOOTH4 3  // HEIGHTS_SMOOTH, four columns an invocation (width a multiple of 4)
 #define HEIGHTS_RESTRICT4 4 // HEIGHTS_RESTRICT, two coarse texels (4 × 2 fine) an invocation
 #define HEIGHTS_PROLONG4 5  // HEIGHTS_PROLONG, four fine texels an invocation
+#define HEIGHTS_SWEEP4 6    // a whole red-black sweep (both colours) in one pass, laid out as HEIGHTS_SMOOTH4
 
 // Every level of each of u, scratch and f lives in one r32f texel buffer, at its offset.
 #define HEIGHTS_BINDING_U 0

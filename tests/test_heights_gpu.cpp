@@ -27,8 +27,11 @@ protected:
 // 16-bit output step of the range. Odd, non-square and degenerate sizes, both edge modes, and a
 // field with no symmetry (its gradients are not even integrable: a random field).
 TEST_F(HeightsGpu, AgreesWithCpu) {
-  // Widths that are multiples of 4 take the 4-wide kernels (their edges the per-texel ones).
-  const int sizes[][2] = {{64, 64}, {301, 157}, {1, 1}, {1, 37}, {52, 1}, {2, 3}, {129, 65}, {96, 5}, {200, 120}};
+  // Widths that are multiples of 4 take the 4-wide kernels (their edges the per-texel ones) and
+  // the one-pass sweeps: 4 and 8 wide, their taps wrap onto their own columns; 2 rows high, a
+  // row's neighbours above and below are the same row.
+  const int sizes[][2] = {{64, 64}, {301, 157}, {1, 1}, {1, 37}, {52, 1}, {2, 3},  {129, 65},
+                          {96, 5},  {200, 120}, {4, 9}, {8, 2},  {16, 3}, {12, 17}};
   for (auto [w, h] : sizes)
     for (Wrap wrap : {Wrap::Repeat, Wrap::Clamp}) {
       GradientField g{w, h, std::vector<float>(size_t(w) * h), std::vector<float>(size_t(w) * h)};

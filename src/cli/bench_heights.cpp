@@ -77,13 +77,14 @@ void benchHeights(const BenchHeightsOptions& o) {
     auto step = [&](HeightsStep s) {
       return timeGpu(ctx, o.reps, [&](VkCommandBuffer cmd) { recordHeightsStep(cmd, ctx, pass, solve, s, 0); });
     };
-    double smooth = step(HeightsStep::Smooth), restrict = step(HeightsStep::Restrict), prolong = step(HeightsStep::Prolong);
+    double smooth = step(HeightsStep::Smooth), sweep = o.size % 4 == 0 ? step(HeightsStep::Sweep) : 0.0;
+    double restrict = step(HeightsStep::Restrict), prolong = step(HeightsStep::Prolong);
     std::printf("device: %s\nheights %dx%d, repeat: full multigrid + %d V(%d,%d)-cycles, %zu levels, %d dispatches\n",
                 ctx.deviceName.c_str(), o.size, o.size, schedule.vCycles, schedule.preSmooth, schedule.postSmooth,
                 solve.levels.size(), dispatches);
-    std::printf("  gpu solve %.1f ms (median of %d); at level 0: half-sweep %.2f ms, residual + restriction %.2f ms, "
-                "prolongation %.2f ms\n",
-                whole, o.reps, smooth, restrict, prolong);
+    std::printf("  gpu solve %.1f ms (median of %d); at level 0: half-sweep %.2f ms, whole sweep in one pass %.2f ms, "
+                "residual + restriction %.2f ms, prolongation %.2f ms\n",
+                whole, o.reps, smooth, sweep, restrict, prolong);
     destroyHeightsSolve(ctx, pass, solve);
     destroyHeightsPass(ctx, pass);
     session.finish();

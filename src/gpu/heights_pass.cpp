@@ -58,7 +58,7 @@ struct Recorder {
     return p;
   }
   void dispatch(int kernel, const shader::HeightsParams& p, int width, int height) {
-    const int fromScratch = kernel == HEIGHTS_SMOOTH4 ? int(p.flag) : 0;
+    const int fromScratch = kernel == HEIGHTS_SMOOTH4 || kernel == HEIGHTS_SWEEP4 ? int(p.flag) : 0;
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelineFor(ctx, pass, kernel, solve.wrap, fromScratch));
     vkCmdPushConstants(cmd, pass.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(p), &p);
     vkCmdDispatch(cmd, uint32_t((width + HEIGHTS_GROUP_X - 1) / HEIGHTS_GROUP_X), uint32_t(height), 1);
@@ -79,8 +79,23 @@ struct Recorder {
     else
       dispatch(HEIGHTS_SMOOTH, p, level.width, level.height);
   }
+  // Both colours in one pass (HEIGHTS_SWEEP4): u → scratch, or scratch → u.
+  void wholeSweep(int l, uint32_t fromScratch) {
+    const MultigridLevel& level = solve.levels[l];
+    shader::HeightsParams p = params(l, l + 1 < int(solve.levels.size()) ? l + 1 : l);
+    p.flag = fromScratch;
+    dispatch(HEIGHTS_SWEEP4, p, level.width / 4, (level.height + HEIGHTS_ROWS - 1) / HEIGHTS_ROWS);
+  }
   void smooth(int l, int sweeps) {
-    for (int s = 0; s < sweeps; ++s) {
+    int s = 0;
+    // Where the rows are whole vec4s, sweeps in pairs of whole-sweep passes (the pair leaves u in
+    // u); else, and for an odd one left, two half-sweeps each. The results are the same.
+    if (solve.levels[l].width % 4 == 0)
+      for (; s + 2 <= sweeps; s += 2) {
+        wholeSweep(l, 0);
+        wholeSweep(l, 1);
+      }
+    for (; s < sweeps; ++s) {
       halfSweep(l, 0);
       halfSweep(l, 1);
     }
@@ -234,6 +249,7 @@ void recordHeightsStep(VkCommandBuffer cmd, const Context& ctx, HeightsPass& pas
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pass.layout, 0, 1, &solve.set, 0, nullptr);
   Recorder r{cmd, ctx, pass, solve, {}};
   if (step == HeightsStep::Smooth) r.halfSweep(level, 0);
+  else if (step == HeightsStep::Sweep) r.wholeSweep(level, 0);
   else if (step == HeightsStep::Restrict) r.restrictDown(level, true);
   else r.prolongUp(level, true);
 }

@@ -50,9 +50,10 @@ void destroyHeightsSolve(const Context& ctx, HeightsPass& pass, HeightsSolve& so
 int recordHeightsSolve(VkCommandBuffer cmd, const Context& ctx, HeightsPass& pass, const HeightsSolve& solve,
                         const MultigridSchedule& schedule = {});
 
-// One half-sweep of smoothing, one residual restriction from `level` to the next, or one
-// prolongation onto `level`: the benchmark times each alone (recordHeightsSolve is made of them).
-enum class HeightsStep { Smooth, Restrict, Prolong };
+// One half-sweep of smoothing, one whole sweep in one pass (widths a multiple of 4), one residual
+// restriction from `level` to the next, or one prolongation onto `level`: the benchmark times
+// each alone (recordHeightsSolve is made of them).
+enum class HeightsStep { Smooth, Sweep, Restrict, Prolong };
 void recordHeightsStep(VkCommandBuffer cmd, const Context& ctx, HeightsPass& pass, const HeightsSolve& solve,
                        HeightsStep step, int level);
 
