@@ -1,7 +1,9 @@
 # Compiles each shaders/NAME.STAGE.glsl to SPIR-V with glslangValidator and embeds the
 # words in a generated C++ source, so the binary needs no files beside it.
 # Generated: build/shaders/NAME.STAGE.spv and build/shaders/embedded_shaders.cpp.
-function(vkdemo_compile_shaders target sources)
+# A source whose NAME.STAGE is a key of `variants` ("NAME.STAGE=MACRO=v1,v2,...") is compiled once
+# per value instead, with -DMACRO=v, to NAME.STAGE.v.spv (embedded as "NAME.STAGE.v").
+function(vkdemo_compile_shaders target sources variants)
   set(out_dir ${CMAKE_BINARY_DIR}/shaders)
   file(MAKE_DIRECTORY ${out_dir})
   file(GLOB shader_includes CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/*.h ${CMAKE_SOURCE_DIR}/shaders/include/*.glsl)
@@ -10,15 +12,34 @@ function(vkdemo_compile_shaders target sources)
     get_filename_component(name ${src} NAME)           # parallax.frag.glsl
     string(REGEX REPLACE "\\.glsl$" "" base ${name})   # parallax.frag
     string(REGEX MATCH "[^.]+$" stage ${base})         # frag
-    set(spv ${out_dir}/${base}.spv)
-    add_custom_command(
-      OUTPUT ${spv}
-      COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.3 -S ${stage}
-              -I${CMAKE_SOURCE_DIR}/shaders -DVKDEMO_GLSL=1 -o ${spv} ${src}
-      DEPENDS ${src} ${shader_includes}
-      COMMENT "glslangValidator ${name}"
-      VERBATIM)
-    list(APPEND spv_files ${spv})
+    set(outputs "${base}")
+    set(defines "")
+    foreach(v ${variants})
+      if(v MATCHES "^${base}=([A-Z_0-9]+)=(.+)$")
+        set(macro ${CMAKE_MATCH_1})
+        string(REPLACE "," ";" values "${CMAKE_MATCH_2}")
+        set(outputs "")
+        foreach(value ${values})
+          list(APPEND outputs "${base}.${value}")
+          list(APPEND defines "-D${macro}=${value}")
+        endforeach()
+      endif()
+    endforeach()
+    foreach(out ${outputs})
+      set(define "")
+      if(defines)
+        list(POP_FRONT defines define)
+      endif()
+      set(spv ${out_dir}/${out}.spv)
+      add_custom_command(
+        OUTPUT ${spv}
+        COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.3 -S ${stage}
+                -I${CMAKE_SOURCE_DIR}/shaders -DVKDEMO_GLSL=1 ${define} -o ${spv} ${src}
+        DEPENDS ${src} ${shader_includes}
+        COMMENT "glslangValidator ${name} ${define}"
+        VERBATIM)
+      list(APPEND spv_files ${spv})
+    endforeach()
   endforeach()
   set(embedded ${out_dir}/embedded_shaders.cpp)
   add_custom_command(

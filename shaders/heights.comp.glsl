@@ -1,7 +1,7 @@
 #version 460
 // Multigrid Poisson solver of `vkdemo heights`: the three steps of src/core/heights.cpp's
-// reference (which the tests compare against), one per pipeline (KERNEL), one invocation per
-// texel. Every level of u, scratch and f lives in one r32f texel buffer each, at its offset.
+// reference (which the tests compare against), one kernel per module (HEIGHTS_KERNEL, heights.h).
+// Every level of u, scratch and f lives in one r32f texel buffer each, at its offset.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #include "shared.h"
@@ -9,11 +9,13 @@
 
 layout(local_size_x = HEIGHTS_GROUP_X, local_size_y = 1, local_size_z = 1) in;
 
-layout(constant_id = 0) const int KERNEL = HEIGHTS_SMOOTH;
-layout(constant_id = 1) const int WRAP = WRAP_REPEAT; // WRAP_REPEAT or WRAP_CLAMP
-// HEIGHTS_SMOOTH4 only: 1 reads scratch and writes u, 0 the reverse (p.flag for the others), so
+#ifndef HEIGHTS_KERNEL
+#error "compiled once per kernel with -DHEIGHTS_KERNEL=K (CMakeLists.txt)"
+#endif
+layout(constant_id = 0) const int WRAP = WRAP_REPEAT; // WRAP_REPEAT or WRAP_CLAMP
+// HEIGHTS_SWEEP4 only: 1 reads scratch and writes u, 0 the reverse (p.flag for the others), so
 // that each pipeline touches one buffer each way with no selection per access.
-layout(constant_id = 2) const int FROM_SCRATCH = 0;
+layout(constant_id = 1) const int FROM_SCRATCH = 0;
 
 layout(push_constant) uniform PushBlock { HeightsParams p; };
 
@@ -137,64 +139,14 @@ void coarseTap(Axis fine, Axis coarse, int i, out int i0, out int i1, out float 
   t = (q - c0) / (c1 - c0);
 }
 
-// HEIGHTS_SMOOTH for columns x0 … x0+3 of rows row0 … row0+HEIGHTS_ROWS−1: the same sums in the
-// same order as coupling() (a pair that is missing adds exactly 0), so the same bits.
+// The source of HEIGHTS_SWEEP4, as vec4s and single texels.
 vec4 fetch4(bool scratch, int i) { return FROM_SCRATCH == 1 ? texelFetch(sRead4, i >> 2) : texelFetch(uRead4, i >> 2); }
 float fetch1(bool scratch, int i) { return FROM_SCRATCH == 1 ? texelFetch(sRead, i).x : texelFetch(uRead, i).x; }
 
-void smooth4(int x0, int row0, int fo, int fw, int fh, Axis fax, Axis fay) {
-  const bool fromScratch = FROM_SCRATCH == 1;
-  const int rowEnd = min(row0 + HEIGHTS_ROWS, fh);
-  // Horizontal couplings of the four lanes to their left and right neighbours (0: no pair).
-  vec4 cl = vec4(0.0), cr = vec4(0.0);
-  int xl, xr; // columns of the taps left of x0 and right of x0+3 (−1: none)
-  {
-    ivec4 n0 = neighbours(x0, 0, fw, fh), n3 = neighbours(x0 + 3, 0, fw, fh);
-    xl = n0.x;
-    xr = n3.y;
-    for (int k = 0; k < 4; ++k) {
-      ivec4 n = neighbours(x0 + k, 0, fw, fh);
-      if (n.x >= 0) cl[k] = axisCoupling(fax, x0 + k, n.x, false);
-      if (n.y >= 0) cr[k] = axisCoupling(fax, x0 + k, n.y, true);
-    }
-  }
-  ivec4 nRow = neighbours(0, row0, fw, fh);
-  vec4 above = nRow.z >= 0 ? fetch4(fromScratch, fo + nRow.z * fw + x0) : vec4(0.0);
-  vec4 here = fetch4(fromScratch, fo + row0 * fw + x0);
-  [[unroll]] for (int i = 0; i < HEIGHTS_ROWS; ++i) {
-    const int y = row0 + i;
-    if (y >= rowEnd) break;
-    ivec4 n = neighbours(0, y, fw, fh);
-    vec4 below = n.w >= 0 ? fetch4(fromScratch, fo + n.w * fw + x0) : vec4(0.0);
-    const int row = fo + y * fw;
-    float left = xl >= 0 ? fetch1(fromScratch, row + xl) : 0.0;
-    float right = xr >= 0 ? fetch1(fromScratch, row + xr) : 0.0;
-    float cu = n.z >= 0 ? axisCoupling(fay, y, n.z, false) : 0.0;
-    float cd = n.w >= 0 ? axisCoupling(fay, y, n.w, true) : 0.0;
-    vec4 sum = vec4(0.0), degree = vec4(0.0);
-    sum += cl * vec4(left, here.xyz);
-    degree += cl;
-    sum += cr * vec4(here.yzw, right);
-    degree += cr;
-    sum += cu * above;
-    degree += cu;
-    sum += cd * below;
-    degree += cd;
-    vec4 updated = (sum + texelFetch(fRead4, (row + x0) >> 2)) / degree;
-    bvec4 mine = equal((uvec4(0u, 1u, 2u, 3u) + uint(y)) & 1u, uvec4(p.colour));
-    vec4 v = mix(here, updated, bvec4(mine.x && degree.x > 0.0, mine.y && degree.y > 0.0, mine.z && degree.z > 0.0,
-                                      mine.w && degree.w > 0.0));
-    if (fromScratch) imageStore(uWrite4, (row + x0) >> 2, v);
-    else imageStore(sWrite4, (row + x0) >> 2, v);
-    // The next row's "above" is this row, unless it wraps (one row: the pair is with itself).
-    above = here;
-    here = below;
-    if (y + 1 < rowEnd && n.w != y + 1) here = fetch4(fromScratch, fo + (y + 1) * fw + x0);
-  }
-}
 
-// HEIGHTS_SWEEP4: both colours of a sweep in one pass, src → dst, with the same sums as
-// HEIGHTS_SMOOTH4's colour 0 then colour 1. The black update reads the red values of its row and
+// HEIGHTS_SWEEP4: both colours of a sweep in one pass, src → dst, with the same sums in the same
+// order as coupling() (a pair that is missing adds exactly 0), so the same bits as two
+// half-sweeps. The black update reads the red values of its row and
 // the rows above and below, so each invocation recomputes those (one row ahead as it walks down,
 // and at the taps left and right of its four columns) instead of reading them from a pass
 // before: llvmpipe's half-sweeps are bound by memory, and this reads u and f once a sweep, not
@@ -241,7 +193,7 @@ float relax1(float cLeft, float left, float cRight, float right, float cUp, floa
 
 // Columns x0 … x0+3 of row y after the colour-`colour` half-sweep, from that half-sweep's input:
 // the row (its taps the left and right neighbours) and the rows above and below (their indices
-// up, down; −1 for none). The sums are HEIGHTS_SMOOTH4's, in its order.
+// up, down; −1 for none).
 vec4 relaxColumns(SweepBlock b, int y, int up, int down, Taps above, Taps here, Taps below, uint colour) {
   const float cu = up >= 0 ? axisCoupling(b.fay, y, up, false) : 0.0;
   const float cd = down >= 0 ? axisCoupling(b.fay, y, down, true) : 0.0;
@@ -480,32 +432,29 @@ void main() {
   const Axis fax = Axis(int(p.imageWidth), int(p.fineShiftX), fw), fay = Axis(int(p.imageHeight), int(p.fineShiftY), fh);
   const Axis cax = Axis(int(p.imageWidth), int(p.coarseShiftX), cw), cay = Axis(int(p.imageHeight), int(p.coarseShiftY), ch);
 
-  if (KERNEL == HEIGHTS_SWEEP4) {
-    const int x0 = x * 4, row0 = y * HEIGHTS_ROWS;
-    if (x0 >= fw || row0 >= fh) return;
-    sweep4(x0, row0, fo, fw, fh, fax, fay);
-  } else if (KERNEL == HEIGHTS_SMOOTH4) {
-    const int x0 = x * 4, row0 = y * HEIGHTS_ROWS;
-    if (x0 >= fw || row0 >= fh) return;
-    smooth4(x0, row0, fo, fw, fh, fax, fay);
-  } else if (KERNEL == HEIGHTS_SMOOTH) {
-    if (x >= fw || y >= fh) return;
-    const bool fromScratch = p.flag == 1u;
-    int i = fo + y * fw + x;
-    float v = load(fromScratch, i);
-    if (uint((x + y) & 1) == p.colour) {
-      vec2 c = coupling(fromScratch, fo, fw, fh, fax, fay, x, y);
-      if (c.y > 0.0) v = (c.x + texelFetch(fRead, i).x) / c.y;
-    }
-    if (fromScratch) imageStore(U, i, vec4(v));
-    else imageStore(S, i, vec4(v));
-  } else if (KERNEL == HEIGHTS_RESTRICT) {
-    if (x < cw && y < ch) restrictOne(x, y, fo, fw, fh, co, cw, fax, fay); // (x, y): a coarse texel
-  } else if (KERNEL == HEIGHTS_RESTRICT4) {
-    if (2 * x < cw && y < ch) restrict4(x, y, fo, fw, fh, co, cw, fax, fay);
-  } else if (KERNEL == HEIGHTS_PROLONG4) {
-    if (4 * x < fw && y * HEIGHTS_ROWS < fh) prolong4(x, y * HEIGHTS_ROWS, fo, fw, fh, co, cw, fax, fay, cax, cay);
-  } else {
-    if (x < fw && y < fh) prolongOne(x, y, fo, fw, co, cw, fax, fay, cax, cay);
+#if HEIGHTS_KERNEL == HEIGHTS_SWEEP4
+  const int x0 = x * 4, row0 = y * HEIGHTS_ROWS;
+  if (x0 < fw && row0 < fh) sweep4(x0, row0, fo, fw, fh, fax, fay);
+#elif HEIGHTS_KERNEL == HEIGHTS_SMOOTH
+  if (x >= fw || y >= fh) return;
+  const bool fromScratch = p.flag == 1u;
+  int i = fo + y * fw + x;
+  float v = load(fromScratch, i);
+  if (uint((x + y) & 1) == p.colour) {
+    vec2 c = coupling(fromScratch, fo, fw, fh, fax, fay, x, y);
+    if (c.y > 0.0) v = (c.x + texelFetch(fRead, i).x) / c.y;
   }
+  if (fromScratch) imageStore(U, i, vec4(v));
+  else imageStore(S, i, vec4(v));
+#elif HEIGHTS_KERNEL == HEIGHTS_RESTRICT
+  if (x < cw && y < ch) restrictOne(x, y, fo, fw, fh, co, cw, fax, fay); // (x, y): a coarse texel
+#elif HEIGHTS_KERNEL == HEIGHTS_RESTRICT4
+  if (2 * x < cw && y < ch) restrict4(x, y, fo, fw, fh, co, cw, fax, fay);
+#elif HEIGHTS_KERNEL == HEIGHTS_PROLONG4
+  if (4 * x < fw && y * HEIGHTS_ROWS < fh) prolong4(x, y * HEIGHTS_ROWS, fo, fw, fh, co, cw, fax, fay, cax, cay);
+#elif HEIGHTS_KERNEL == HEIGHTS_PROLONG
+  if (x < fw && y < fh) prolongOne(x, y, fo, fw, co, cw, fax, fay, cax, cay);
+#else
+#error "unknown HEIGHTS_KERNEL"
+#endif
 }

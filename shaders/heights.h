@@ -11,27 +11,27 @@ using uint = std::uint32_t;
 
 // One invocation per texel; 64 lanes along a row.
 #define HEIGHTS_GROUP_X 64
-// Smoothing on levels whose width is a multiple of 4 (HEIGHTS_SMOOTH4): each invocation does 4
+// Sweeps on levels whose width is a multiple of 4 (HEIGHTS_SWEEP4): each invocation does 4
 // columns down HEIGHTS_ROWS rows, the rows above and below kept in registers as it walks (as the
 // normal-map kernel does), reading through uniform texel buffers as vec4s.
 #define HEIGHTS_ROWS 8
 
-// The KERNEL specialisation constant.
-#define HEIGHTS_SMOOTH 0   // one colour of red-black Gauss-Seidel, from one buffer into the other
-#define HEIGHTS_RESTRICT 1 // coarse f = area-weighted mean of the fine residual (or of f); coarse u = 0
-#define HEIGHTS_PROLONG 2  // fine u = (or +=) coarse u interpolated bilinearly
-#define HEIGHTS_SMOOTH4 3  // HEIGHTS_SMOOTH, four columns an invocation (width a multiple of 4)
-#define HEIGHTS_RESTRICT4 4 // HEIGHTS_RESTRICT, two coarse texels (4 × 2 fine) an invocation
-#define HEIGHTS_PROLONG4 5  // HEIGHTS_PROLONG, four fine texels an invocation
-#define HEIGHTS_SWEEP4 6    // a whole red-black sweep (both colours) in one pass, laid out as HEIGHTS_SMOOTH4
+// The kernels: each is its own SPIR-V module, heights.comp.K, compiled with HEIGHTS_KERNEL = K.
+#define HEIGHTS_SMOOTH 0    // one colour of red-black Gauss-Seidel, from one buffer into the other
+#define HEIGHTS_RESTRICT 1  // coarse f = area-weighted mean of the fine residual (or of f); coarse u = 0
+#define HEIGHTS_PROLONG 2   // fine u = (or +=) coarse u interpolated bilinearly
+#define HEIGHTS_RESTRICT4 3 // HEIGHTS_RESTRICT, two coarse texels (4 × 2 fine) an invocation
+#define HEIGHTS_PROLONG4 4  // HEIGHTS_PROLONG, four fine texels an invocation
+#define HEIGHTS_SWEEP4 5    // a whole red-black sweep (both colours) in one pass, four columns an invocation
+#define HEIGHTS_KERNELS 6
 
 // Every level of each of u, scratch and f lives in one r32f texel buffer, at its offset.
 #define HEIGHTS_BINDING_U 0
 #define HEIGHTS_BINDING_SCRATCH 1
 #define HEIGHTS_BINDING_F 2
 // Views of the same buffers: every read goes through R32F / RGBA32F uniform texel buffers (a
-// vector gather on llvmpipe, where a storage image load runs lane by lane); HEIGHTS_SMOOTH4 writes
-// through RGBA32F storage texel buffers. Level offsets are multiples of 4 texels.
+// vector gather on llvmpipe, where a storage image load runs lane by lane); the 4-wide kernels
+// write through RGBA32F storage texel buffers. Level offsets are multiples of 4 texels.
 #define HEIGHTS_BINDING_U_READ 3
 #define HEIGHTS_BINDING_U_READ4 4
 #define HEIGHTS_BINDING_SCRATCH_READ 5

@@ -10,7 +10,9 @@
 #include "core/test_fields.h"
 #include "gpu/heights_pass.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -77,14 +79,15 @@ void benchHeights(const BenchHeightsOptions& o) {
     auto step = [&](HeightsStep s) {
       return timeGpu(ctx, o.reps, [&](VkCommandBuffer cmd) { recordHeightsStep(cmd, ctx, pass, solve, s, 0); });
     };
-    double smooth = step(HeightsStep::Smooth), sweep = o.size % 4 == 0 ? step(HeightsStep::Sweep) : 0.0;
+    // (A whole sweep in one pass needs a width that is a multiple of 4: elsewhere, two half-sweeps.)
+    double sweep = o.size % 4 == 0 ? step(HeightsStep::Sweep) : NAN;
     double restrict = step(HeightsStep::Restrict), prolong = step(HeightsStep::Prolong);
     std::printf("device: %s\nheights %dx%d, repeat: full multigrid + %d V(%d,%d)-cycles, %zu levels, %d dispatches\n",
                 ctx.deviceName.c_str(), o.size, o.size, schedule.vCycles, schedule.preSmooth, schedule.postSmooth,
                 solve.levels.size(), dispatches);
-    std::printf("  gpu solve %.1f ms (median of %d); at level 0: half-sweep %.2f ms, whole sweep in one pass %.2f ms, "
-                "residual + restriction %.2f ms, prolongation %.2f ms\n",
-                whole, o.reps, smooth, sweep, restrict, prolong);
+    std::printf("  gpu solve %.1f ms (median of %d); at level 0: sweep %.2f ms, residual + restriction %.2f ms, "
+                "prolongation %.2f ms\n",
+                whole, o.reps, sweep, restrict, prolong);
     destroyHeightsSolve(ctx, pass, solve);
     destroyHeightsPass(ctx, pass);
     session.finish();
@@ -110,26 +113,40 @@ void benchHeights(const BenchHeightsOptions& o) {
     w.writeRows(0, o.size, pixels.data(), 2);
     w.commit();
   }
-  std::printf("\nend to end, %dx%d 16-bit PNGs:\n", o.size, o.size);
+  // Each command --reps times, alternating, so that both see the same machine; the run with the
+  // median total is the one shown.
+  std::printf("\nend to end, %dx%d 16-bit PNGs (the run with the median total of %d each):\n", o.size, o.size, o.reps);
   NormalsOptions n;
   n.input = height;
   n.output = normal;
   n.device = o.device;
-  NormalsTimes nt = runNormals(n, true);
+  HeightsOptions h;
+  h.input = normal;
+  h.output = back;
+  h.device = o.device;
+  std::vector<NormalsTimes> normalsRuns;
+  std::vector<HeightsTimes> heightsRuns;
+  for (int r = 0; r < o.reps; ++r) {
+    normalsRuns.push_back(runNormals(n, true));
+    heightsRuns.push_back(runHeights(h, true));
+  }
+  auto medianRun = [](auto runs) {
+    std::sort(runs.begin(), runs.end(), [](const auto& a, const auto& b) { return a.totalMs < b.totalMs; });
+    return runs[runs.size() / 2];
+  };
+  const NormalsTimes nt = medianRun(normalsRuns);
   std::printf("  vkdemo normals: %.0f ms (decode %.0f, kernel %.1f, compute wall %.0f, encode %.0f)\n", nt.totalMs,
               nt.decodeMs, nt.kernelMs, nt.computeWallMs, nt.encodeMs);
-  for (bool cpu : {false, true}) {
-    if (cpu && !o.cpu) continue;
-    HeightsOptions h;
-    h.input = normal;
-    h.output = back;
-    h.cpu = cpu;
-    h.device = o.device;
-    HeightsTimes ht = runHeights(h, true);
+  auto print = [&](const char* what, const HeightsTimes& ht) {
     std::printf("  vkdemo heights%s: %.0f ms = %.2f x normals (decode %.0f, upload %.0f, solve %.0f, solve wall %.0f, "
                 "range %.0f, scale and encode %.0f)\n",
-                cpu ? " --cpu" : "", ht.totalMs, ht.totalMs / nt.totalMs, ht.decodeMs, ht.uploadMs, ht.solveMs,
-                ht.solveWallMs, ht.normaliseMs, ht.encodeMs);
+                what, ht.totalMs, ht.totalMs / nt.totalMs, ht.decodeMs, ht.uploadMs, ht.solveMs, ht.solveWallMs,
+                ht.normaliseMs, ht.encodeMs);
+  };
+  print("", medianRun(heightsRuns));
+  if (o.cpu) {
+    h.cpu = true;
+    print(" --cpu", runHeights(h, true));
   }
   std::filesystem::remove_all(dir);
 }

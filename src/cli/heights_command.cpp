@@ -70,7 +70,7 @@ struct GpuReady {
     warmHeightsPipelines(session.ctx(), pass, wrap);
   }
   ~GpuReady() {
-    if (pass.module != VK_NULL_HANDLE) destroyHeightsPass(session.ctx(), pass);
+    if (pass.layout != VK_NULL_HANDLE) destroyHeightsPass(session.ctx(), pass);
   }
   // Destroys everything, then reports validation errors (GpuSession::finish).
   void finish() {

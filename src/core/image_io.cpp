@@ -4,6 +4,7 @@
 #include "core/output_file.h"
 #include "core/png_decoder.h"
 #include "core/png_encoder.h"
+#include "core/scope_exit.h"
 
 #include <OpenImageIO/filesystem.h>
 
@@ -16,6 +17,7 @@
 #include <fcntl.h>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -273,17 +275,34 @@ void readImageInBands(const std::string& path, const DecodeLimits& limits, uint6
                      (limits.maxBytes ? "" : ", half of this machine's memory") + " (raise it with --max-memory)");
 
   std::vector<float> buffer(rows * rowFloats);
-  for (int y0 = 0; y0 < spec.height; y0 += int(rows)) {
-    int y1 = int(std::min<uint64_t>(height, uint64_t(y0) + rows));
-    if (png) {
+  if (png) {
+    // Two bands in flight: this thread decodes the next band (inflating is serial) while the
+    // caller's work on the one before runs on another; the caller's calls stay in order, one at
+    // a time. A failure on either side waits for the other before the buffers go.
+    std::vector<float> second(rows * rowFloats);
+    float* buffers[2] = {buffer.data(), second.data()};
+    std::future<void> previous;
+    ScopeExit settle([&] {
+      if (previous.valid()) previous.wait();
+    });
+    int k = 0;
+    for (int y0 = 0; y0 < spec.height; y0 += int(rows), ++k) {
+      const int y1 = int(std::min<uint64_t>(height, uint64_t(y0) + rows));
+      float* rowsOut = buffers[k & 1];
       try {
-        png->read(y1 - y0, channels, buffer.data());
+        png->read(y1 - y0, channels, rowsOut);
       } catch (const std::runtime_error& e) {
+        if (previous.valid()) previous.get(); // an error in an earlier band is the one to report
         throw InputError(path + ": truncated or corrupt image data (" + e.what() + ")");
       }
-      band(y0, y1, buffer.data());
-      continue;
+      if (previous.valid()) previous.get();
+      previous = std::async(std::launch::async, [&band, y0, y1, rowsOut] { band(y0, y1, rowsOut); });
     }
+    previous.get();
+    return;
+  }
+  for (int y0 = 0; y0 < spec.height; y0 += int(rows)) {
+    int y1 = int(std::min<uint64_t>(height, uint64_t(y0) + rows));
     bool ok = tiled ? in->read_tiles(0, 0, spec.x, spec.x + spec.width, spec.y + y0, spec.y + y1, spec.z,
                                      spec.z + std::max(1, spec.depth), 0, channels, OIIO::TypeDesc::FLOAT, buffer.data())
                     : in->read_scanlines(0, 0, y0 + spec.y, y1 + spec.y, 0, 0, channels, OIIO::TypeDesc::FLOAT, buffer.data());

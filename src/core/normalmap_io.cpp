@@ -34,23 +34,46 @@ GradientField readNormalMapGradients(const std::string& path, float strength, Co
         return 3;
       },
       [&](int y0, int y1, const float* rows) {
+        // |n| is checked on |n|², and the gradient needs no normalised vector: for n_z/|n| above
+        // kMinNormalZ, −(n_x/|n|) / (S n_z/|n|) = −n_x / (S n_z), so one division a texel and a
+        // square root only at the horizon (the loop the compiler vectorises).
+        constexpr float lo = (1.0f - kNormalLengthTolerance) * (1.0f - kNormalLengthTolerance);
+        constexpr float hi = (1.0f + kNormalLengthTolerance) * (1.0f + kNormalLengthTolerance);
+        constexpr float minZ2 = kMinNormalZ * kMinNormalZ;
+        const float s = strength, sy = greenSign;
         tbb::parallel_for(y0, y1, [&](int y) {
           const float* c = rows + size_t(y - y0) * size_t(w) * 3;
-          for (int x = 0; x < w; ++x, c += 3) {
-            size_t i = size_t(y) * size_t(w) + size_t(x);
-            if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2])) {
-              if (firstNonFinite[size_t(y)] < 0) firstNonFinite[size_t(y)] = x;
-              g.gx[i] = g.gy[i] = 0;
-              continue;
+          float* gx = g.gx.data() + size_t(y) * size_t(w);
+          float* gy = g.gy.data() + size_t(y) * size_t(w);
+          int off = 0, bad = 0;
+          for (int x = 0; x < w; ++x) {
+            const float nx = 2.0f * c[3 * x] - 1.0f, ny = 2.0f * c[3 * x + 1] - 1.0f, nz = 2.0f * c[3 * x + 2] - 1.0f;
+            const float l2 = nx * nx + ny * ny + nz * nz;
+            bad += !(std::isfinite(nx) && std::isfinite(ny) && std::isfinite(nz));
+            off += l2 < lo || l2 > hi;
+            // A zero vector is flat (its n_x = n_y = 0 give 0 over any non-zero denominator).
+            const float z = nz > 0.0f && nz * nz > minZ2 * l2 ? nz : l2 > 0.0f ? kMinNormalZ * std::sqrt(l2) : 1.0f;
+            const float k = -1.0f / (s * z);
+            gx[x] = nx * k;
+            gy[x] = sy * ny * k;
+          }
+          if (bad > 0)
+            for (int x = 0; x < w; ++x)
+              if (!(std::isfinite(c[3 * x]) && std::isfinite(c[3 * x + 1]) && std::isfinite(c[3 * x + 2]))) {
+                firstNonFinite[size_t(y)] = x;
+                break;
+              }
+          if (off > 0) {
+            offCount[size_t(y)] = off;
+            for (int x = 0; x < w; ++x) {
+              const float nx = 2.0f * c[3 * x] - 1.0f, ny = 2.0f * c[3 * x + 1] - 1.0f, nz = 2.0f * c[3 * x + 2] - 1.0f;
+              const float l2 = nx * nx + ny * ny + nz * nz;
+              if (l2 < lo || l2 > hi) {
+                firstOff[size_t(y)] = x;
+                firstOffLength[size_t(y)] = std::sqrt(l2);
+                break;
+              }
             }
-            float nx = 2.0f * c[0] - 1.0f, ny = 2.0f * c[1] - 1.0f, nz = 2.0f * c[2] - 1.0f;
-            float length = std::sqrt(nx * nx + ny * ny + nz * nz);
-            if (std::abs(length - 1.0f) > kNormalLengthTolerance) {
-              if (offCount[size_t(y)]++ == 0) firstOff[size_t(y)] = x, firstOffLength[size_t(y)] = length;
-            }
-            if (length > 0) nx /= length, ny /= length, nz /= length;
-            else nz = 1;
-            normalToGradient(nx, greenSign * ny, nz, strength, g.gx[i], g.gy[i]);
           }
         });
         for (int y = y0; y < y1; ++y)

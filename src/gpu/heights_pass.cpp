@@ -21,10 +21,12 @@ double msSince(std::chrono::steady_clock::time_point t0) {
 VkPipeline pipelineFor(const Context& ctx, HeightsPass& pass, int kernel, Wrap wrap, int fromScratch) {
   auto key = std::make_tuple(kernel, wrap, fromScratch);
   if (auto it = pass.pipelines.find(key); it != pass.pipelines.end()) return it->second;
-  int32_t constants[3] = {kernel, wrap == Wrap::Repeat ? WRAP_REPEAT : WRAP_CLAMP, fromScratch};
-  VkSpecializationMapEntry entries[3] = {{0, 0, 4}, {1, 4, 4}, {2, 8, 4}};
-  VkSpecializationInfo spec{3, entries, sizeof(constants), constants};
-  VkPipeline pipeline = createComputePipeline(ctx, pass.module, pass.layout, &spec);
+  VkShaderModule& module = pass.modules[size_t(kernel)];
+  if (module == VK_NULL_HANDLE) module = loadShader(ctx, ("heights.comp." + std::to_string(kernel)).c_str());
+  int32_t constants[2] = {wrap == Wrap::Repeat ? WRAP_REPEAT : WRAP_CLAMP, fromScratch};
+  VkSpecializationMapEntry entries[2] = {{0, 0, 4}, {1, 4, 4}};
+  VkSpecializationInfo spec{2, entries, sizeof(constants), constants};
+  VkPipeline pipeline = createComputePipeline(ctx, module, pass.layout, &spec);
   pass.pipelines[key] = pipeline;
   return pipeline;
 }
@@ -58,7 +60,7 @@ struct Recorder {
     return p;
   }
   void dispatch(int kernel, const shader::HeightsParams& p, int width, int height) {
-    const int fromScratch = kernel == HEIGHTS_SMOOTH4 || kernel == HEIGHTS_SWEEP4 ? int(p.flag) : 0;
+    const int fromScratch = kernel == HEIGHTS_SWEEP4 ? int(p.flag) : 0;
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelineFor(ctx, pass, kernel, solve.wrap, fromScratch));
     vkCmdPushConstants(cmd, pass.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(p), &p);
     vkCmdDispatch(cmd, uint32_t((width + HEIGHTS_GROUP_X - 1) / HEIGHTS_GROUP_X), uint32_t(height), 1);
@@ -73,11 +75,7 @@ struct Recorder {
     shader::HeightsParams p = params(l, l + 1 < int(solve.levels.size()) ? l + 1 : l);
     p.colour = colour;
     p.flag = colour; // colour 0: u → scratch; colour 1: scratch → u
-    // Four columns an invocation where the rows are whole vec4s (HEIGHTS_SMOOTH4), else one.
-    if (level.width % 4 == 0)
-      dispatch(HEIGHTS_SMOOTH4, p, level.width / 4, (level.height + HEIGHTS_ROWS - 1) / HEIGHTS_ROWS);
-    else
-      dispatch(HEIGHTS_SMOOTH, p, level.width, level.height);
+    dispatch(HEIGHTS_SMOOTH, p, level.width, level.height);
   }
   // Both colours in one pass (HEIGHTS_SWEEP4): u → scratch, or scratch → u.
   void wholeSweep(int l, uint32_t fromScratch) {
@@ -156,7 +154,6 @@ constexpr ViewSpec kViews[HEIGHTS_BINDINGS] = {
 } // namespace
 
 void createHeightsPass(const Context& ctx, HeightsPass& pass) {
-  pass.module = loadShader(ctx, "heights.comp");
   VkDescriptorSetLayoutBinding bindings[HEIGHTS_BINDINGS];
   for (uint32_t b = 0; b < HEIGHTS_BINDINGS; ++b)
     bindings[b] = {b, kViews[b].type, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
@@ -177,7 +174,7 @@ void destroyHeightsPass(const Context& ctx, HeightsPass& pass) {
   vkDestroyDescriptorPool(ctx.device, pass.pool, nullptr);
   vkDestroyPipelineLayout(ctx.device, pass.layout, nullptr);
   vkDestroyDescriptorSetLayout(ctx.device, pass.setLayout, nullptr);
-  vkDestroyShaderModule(ctx.device, pass.module, nullptr);
+  for (VkShaderModule module : pass.modules) vkDestroyShaderModule(ctx.device, module, nullptr);
   pass = {};
 }
 
@@ -248,8 +245,7 @@ void recordHeightsStep(VkCommandBuffer cmd, const Context& ctx, HeightsPass& pas
                        HeightsStep step, int level) {
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pass.layout, 0, 1, &solve.set, 0, nullptr);
   Recorder r{cmd, ctx, pass, solve, {}};
-  if (step == HeightsStep::Smooth) r.halfSweep(level, 0);
-  else if (step == HeightsStep::Sweep) r.wholeSweep(level, 0);
+  if (step == HeightsStep::Sweep) r.wholeSweep(level, 0);
   else if (step == HeightsStep::Restrict) r.restrictDown(level, true);
   else r.prolongUp(level, true);
 }

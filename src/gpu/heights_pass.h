@@ -15,7 +15,7 @@
 namespace vkdemo {
 
 struct HeightsPass {
-  VkShaderModule module = VK_NULL_HANDLE;
+  std::array<VkShaderModule, HEIGHTS_KERNELS> modules{}; // heights.comp.K, loaded on first use
   VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
   VkPipelineLayout layout = VK_NULL_HANDLE;
   VkDescriptorPool pool = VK_NULL_HANDLE;
@@ -50,10 +50,10 @@ void destroyHeightsSolve(const Context& ctx, HeightsPass& pass, HeightsSolve& so
 int recordHeightsSolve(VkCommandBuffer cmd, const Context& ctx, HeightsPass& pass, const HeightsSolve& solve,
                         const MultigridSchedule& schedule = {});
 
-// One half-sweep of smoothing, one whole sweep in one pass (widths a multiple of 4), one residual
+// One whole sweep of smoothing (a width that is a multiple of 4: one pass), one residual
 // restriction from `level` to the next, or one prolongation onto `level`: the benchmark times
 // each alone (recordHeightsSolve is made of them).
-enum class HeightsStep { Smooth, Sweep, Restrict, Prolong };
+enum class HeightsStep { Sweep, Restrict, Prolong };
 void recordHeightsStep(VkCommandBuffer cmd, const Context& ctx, HeightsPass& pass, const HeightsSolve& solve,
                        HeightsStep step, int level);
 
