@@ -60,7 +60,7 @@ target_compile_definitions(vkdemo_core PUBLIC GLM_FORCE_RADIANS GLM_FORCE_DEPTH_
 file(GLOB SHADER_SOURCES CONFIGURE_DEPENDS shaders/*.glsl)
 # The multigrid solver: one module per kernel (shaders/heights.h), so that creating a pipeline
 # translates only that kernel's code (lavapipe: ~45 ms a pipeline, not ~100 for the whole file).
-vkdemo_compile_shaders(vkdemo_shaders "${SHADER_SOURCES}" "heights.comp=HEIGHTS_KERNEL=0,1,2,3,4,5")
+vkdemo_compile_shaders(vkdemo_shaders "${SHADER_SOURCES}" "heights.comp=HEIGHTS_KERNEL=0,1,2,3,4,5,6")
 
 # --- Vulkan code --------------------------------------------------------------
 file(GLOB GPU_SOURCES CONFIGURE_DEPENDS src/gpu/*.cpp)

@@ -334,7 +334,7 @@ void prolongOne(int x, int y, int fo, int fw, int co, int cw, Axis fax, Axis fay
   float top = a + tx * (b - a), bottom = c + tx * (d - c);
   float v = top + ty * (bottom - top);
   int i = fo + y * fw + x;
-  imageStore(U, i, vec4(p.flag == 1u ? texelFetch(uRead, i).x + v : v));
+  imageStore(U, i, vec4(texelFetch(uRead, i).x + v));
 }
 
 // Coarse texels (2k, y) and (2k + 1, y) from fine columns 4k … 4k+3 of rows 2y, 2y+1. Inside the
@@ -421,7 +421,115 @@ void prolong4(int k, int row0, int fo, int fw, int fh, int co, int cw, Axis fax,
     vec4 top = a0 + t * (a1 - a0), bottom = b0 + t * (b1 - b0);
     vec4 v = top + ty * (bottom - top);
     const int i4 = (fo + y * fw + x0) >> 2;
-    imageStore(uWrite4, i4, p.flag == 1u ? texelFetch(uRead4, i4) + v : v);
+    imageStore(uWrite4, i4, texelFetch(uRead4, i4) + v);
+  }
+}
+
+// Lagrange weights of nodes −1, 0, 1, 2 at 1/4: the cubic between equal cells.
+const vec4 kQuarter = vec4(-0.0546875, 0.8203125, 0.2734375, -0.0390625);
+
+// interpolationTaps of core/heights.cpp (which says why cubic): the taps of fine cell i on one
+// axis, their count returned.
+int interpolationTaps(Axis fine, Axis coarse, int i, out ivec4 index, out vec4 weight) {
+  index = ivec4(0);
+  weight = vec4(0.0);
+  if (coarse.cells == fine.cells) {
+    index.x = i;
+    weight.x = 1.0;
+    return 1;
+  }
+  if (coarse.cells < 4) {
+    int i0, i1;
+    float t;
+    coarseTap(fine, coarse, i, i0, i1, t);
+    index.xy = ivec2(i0, i1);
+    weight.xy = vec2(1.0 - t, t);
+    return 2;
+  }
+  const int n = coarse.cells, parent = i >> 1;
+  const float q = axisCentre(fine, i);
+  int first = parent - (q < axisCentre(coarse, parent) ? 2 : 1);
+  const int wholeCells = coarse.n0 >> coarse.shift;
+  if (i < (fine.n0 >> fine.shift) && ((first >= 0 && first + 3 < wholeCells) || (WRAP == WRAP_REPEAT && wholeCells == n))) {
+    for (int k = 0; k < 4; ++k) {
+      const int j = first + k;
+      index[k] = j < 0 ? j + n : j >= n ? j - n : j;
+    }
+    weight = (i & 1) == 1 ? kQuarter : kQuarter.wzyx;
+    return 4;
+  }
+  if (WRAP == WRAP_CLAMP) first = clamp(first, 0, n - 4);
+  vec4 c;
+  for (int k = 0; k < 4; ++k) {
+    const int j = first + k, at = j < 0 ? j + n : j >= n ? j - n : j;
+    index[k] = at;
+    c[k] = axisCentre(coarse, at) + (j < 0 ? -float(coarse.n0) : j >= n ? float(coarse.n0) : 0.0);
+  }
+  for (int k = 0; k < 4; ++k) {
+    float w = 1.0;
+    for (int m = 0; m < 4; ++m)
+      if (m != k) w *= (q - c[m]) / (c[k] - c[m]);
+    weight[k] = w;
+  }
+  return 4;
+}
+
+// HEIGHTS_INTERPOLATE for fine texel (x, y): Σ_j w_j Σ_i w_i u_ji, in the reference's order.
+void interpolateOne(int x, int y, int fo, int fw, int co, int cw, Axis fax, Axis fay, Axis cax, Axis cay) {
+  ivec4 iy, ix;
+  vec4 wy, wx;
+  const int ny = interpolationTaps(fay, cay, y, iy, wy), nx = interpolationTaps(fax, cax, x, ix, wx);
+  float v = 0.0;
+  for (int j = 0; j < ny; ++j) {
+    const int row = co + iy[j] * cw;
+    float r = 0.0;
+    for (int k = 0; k < nx; ++k) r += wx[k] * texelFetch(uRead, row + ix[k]).x;
+    v += wy[j] * r;
+  }
+  imageStore(U, fo + y * fw + x, vec4(v));
+}
+
+// HEIGHTS_INTERPOLATE for fine texels 4k … 4k+3 of rows row0 … row0+HEIGHTS_ROWS−1 (any width).
+// Inside whole cells of a level whose rows are whole vec4s (all but a band along the edges and
+// seams) the taps are fixed: columns 4k, 4k+2 take
+// coarse 2k−2 … 2k+1 and 2k−1 … 2k+2 at kQuarter reversed, columns 4k+1, 4k+3 take 2k−1 … 2k+2
+// and 2k … 2k+3 at kQuarter; so each of the 8 coarse rows is combined across once, and each fine
+// row from four of those. Elsewhere, interpolateOne.
+void interpolate4(int k, int row0, int fo, int fw, int fh, int co, int cw, Axis fax, Axis fay, Axis cax, Axis cay) {
+  const int x0 = 4 * k, c0 = 2 * k, j0 = row0 >> 1;
+  const bool halved = p.coarseShiftX > p.fineShiftX && p.coarseShiftY > p.fineShiftY;
+  if (!(halved && fw % 4 == 0 && row0 + HEIGHTS_ROWS <= fh && whole(fax, x0, x0 + 3) && whole(cax, c0 - 2, c0 + 3) &&
+        whole(fay, row0, row0 + HEIGHTS_ROWS - 1) && whole(cay, j0 - 2, j0 + HEIGHTS_ROWS / 2 + 1))) {
+    for (int y = row0; y < min(row0 + HEIGHTS_ROWS, fh); ++y)
+      for (int j = 0; j < 4; ++j)
+        if (x0 + j < fw) interpolateOne(x0 + j, y, fo, fw, co, cw, fax, fay, cax, cay);
+    return;
+  }
+  const vec4 even = kQuarter.wzyx, odd = kQuarter;
+  const vec4 w0 = vec4(even.x, odd.x, even.x, odd.x), w1 = vec4(even.y, odd.y, even.y, odd.y);
+  const vec4 w2 = vec4(even.z, odd.z, even.z, odd.z), w3 = vec4(even.w, odd.w, even.w, odd.w);
+  vec4 across[HEIGHTS_ROWS / 2 + 4]; // coarse rows j0 − 2 … j0 + HEIGHTS_ROWS/2 + 1, combined across
+  [[unroll]] for (int r = 0; r < HEIGHTS_ROWS / 2 + 4; ++r) {
+    const int at = co + (j0 - 2 + r) * cw + c0 - 2;
+    float v[6];
+    for (int i = 0; i < 6; ++i) v[i] = texelFetch(uRead, at + i).x;
+    vec4 sum = vec4(0.0);
+    sum += w0 * vec4(v[0], v[1], v[1], v[2]);
+    sum += w1 * vec4(v[1], v[2], v[2], v[3]);
+    sum += w2 * vec4(v[2], v[3], v[3], v[4]);
+    sum += w3 * vec4(v[3], v[4], v[4], v[5]);
+    across[r] = sum;
+  }
+  [[unroll]] for (int i = 0; i < HEIGHTS_ROWS; ++i) {
+    // Row row0 + i: coarse rows from (i >> 1) + (i & 1) in `across`, weights by its parity.
+    const int b = (i >> 1) + (i & 1);
+    const vec4 w = (i & 1) == 1 ? odd : even;
+    vec4 v = vec4(0.0);
+    v += w.x * across[b];
+    v += w.y * across[b + 1];
+    v += w.z * across[b + 2];
+    v += w.w * across[b + 3];
+    imageStore(uWrite4, (fo + (row0 + i) * fw + x0) >> 2, v);
   }
 }
 
@@ -452,6 +560,8 @@ void main() {
   if (2 * x < cw && y < ch) restrict4(x, y, fo, fw, fh, co, cw, fax, fay);
 #elif HEIGHTS_KERNEL == HEIGHTS_PROLONG4
   if (4 * x < fw && y * HEIGHTS_ROWS < fh) prolong4(x, y * HEIGHTS_ROWS, fo, fw, fh, co, cw, fax, fay, cax, cay);
+#elif HEIGHTS_KERNEL == HEIGHTS_INTERPOLATE
+  if (4 * x < fw && y * HEIGHTS_ROWS < fh) interpolate4(x, y * HEIGHTS_ROWS, fo, fw, fh, co, cw, fax, fay, cax, cay);
 #elif HEIGHTS_KERNEL == HEIGHTS_PROLONG
   if (x < fw && y < fh) prolongOne(x, y, fo, fw, co, cw, fax, fay, cax, cay);
 #else

@@ -19,11 +19,12 @@ using uint = std::uint32_t;
 // The kernels: each is its own SPIR-V module, heights.comp.K, compiled with HEIGHTS_KERNEL = K.
 #define HEIGHTS_SMOOTH 0    // one colour of red-black Gauss-Seidel, from one buffer into the other
 #define HEIGHTS_RESTRICT 1  // coarse f = area-weighted mean of the fine residual (or of f); coarse u = 0
-#define HEIGHTS_PROLONG 2   // fine u = (or +=) coarse u interpolated bilinearly
+#define HEIGHTS_PROLONG 2   // fine u += coarse u interpolated bilinearly (the coarse correction)
 #define HEIGHTS_RESTRICT4 3 // HEIGHTS_RESTRICT, two coarse texels (4 × 2 fine) an invocation
 #define HEIGHTS_PROLONG4 4  // HEIGHTS_PROLONG, four fine texels an invocation
 #define HEIGHTS_SWEEP4 5    // a whole red-black sweep (both colours) in one pass, four columns an invocation
-#define HEIGHTS_KERNELS 6
+#define HEIGHTS_INTERPOLATE 6 // fine u = coarse u interpolated cubically (full multigrid's step up)
+#define HEIGHTS_KERNELS 7
 
 // Every level of each of u, scratch and f lives in one r32f texel buffer, at its offset.
 #define HEIGHTS_BINDING_U 0
@@ -47,7 +48,7 @@ struct HeightsParams {
   uint fineShiftY, coarseOffset, coarseWidth, coarseHeight;
   uint coarseShiftX, coarseShiftY, imageWidth, imageHeight;
   uint colour; // smooth: the colour updated, (x + y) & 1
-  uint flag;   // smooth: 0 reads u and writes scratch, 1 the reverse; restrict: residual; prolong: add
+  uint flag;   // smooth, sweep: 0 reads u and writes scratch, 1 the reverse; restrict: residual
 };
 
 #ifndef VKDEMO_GLSL

@@ -59,12 +59,14 @@ TEST(HeightsCpu, RoundTripThroughA16BitNormalMap) {
   }
 }
 
-// The schedule's fixed cycle count is enough, on odd and degenerate sizes too: the least-squares
-// residual is small, and twenty more V-cycles move the heights of an image by less than one 16-bit
-// step of the range RMS (2·10⁻⁵; 6·10⁻⁵ at most), a tenth of the discretisation's own error on
-// 12-texel detail. One-texel strips converge more slowly per cycle and are held to 10⁻⁴ RMS.
+// The schedule's cycles are enough, on odd and degenerate sizes too: the least-squares residual is
+// small, and twenty more V-cycles move the heights of an image by less than two 16-bit steps of
+// the range RMS (3·10⁻⁵; 10⁻⁴ at most), a tenth of the discretisation's own error on 12-texel
+// detail: with full multigrid alone (powers of two, repeat) as with one V-cycle after it (clamp,
+// odd sizes: there under 10⁻⁵). One-texel strips, whose coarse levels resolve 12-texel waves
+// worst, are held to 2.5·10⁻⁴ RMS.
 TEST(HeightsCpu, ConvergesToTheLeastSquaresSolution) {
-  const int sizes[][2] = {{256, 256}, {301, 157}, {64, 1}, {1, 40}, {2, 3}};
+  const int sizes[][2] = {{256, 256}, {512, 128}, {301, 157}, {64, 1}, {1, 40}, {2, 3}};
   for (auto [w, h] : sizes)
     for (Wrap wrap : {Wrap::Repeat, Wrap::Clamp}) {
       SineField sine = makeSineField(w, h, 12.0, 8.0, 30.0, 5);
@@ -72,7 +74,7 @@ TEST(HeightsCpu, ConvergesToTheLeastSquaresSolution) {
       auto f = poissonRhs(g, wrap);
       auto u = solvePoissonCpu(f, w, h, wrap);
       MultigridSchedule longer;
-      longer.vCycles += 20;
+      longer.vCycles = multigridVCycles(longer, w, h, wrap) + 20;
       auto v = solvePoissonCpu(f, w, h, wrap, longer);
       HeightError e = heightError(u, v, w, h);
       double residual = relativeResidual(u, f, w, h, wrap);
@@ -80,9 +82,9 @@ TEST(HeightsCpu, ConvergesToTheLeastSquaresSolution) {
       std::printf("%dx%d %s: residual %.2g, change with 20 more cycles %.2g of range RMS, %.2g at most\n", w, h,
                   toString(wrap), residual, e.rms / range, e.max / range);
       const bool strip = w == 1 || h == 1;
-      EXPECT_LE(residual, strip ? 1.5e-3 : 4e-4) << w << "x" << h << " " << toString(wrap);
-      EXPECT_LE(e.rms, (strip ? 2e-4 : 2e-5) * e.range + 1e-7) << w << "x" << h << " " << toString(wrap);
-      EXPECT_LE(e.max, (strip ? 4e-4 : 6e-5) * e.range + 1e-7) << w << "x" << h << " " << toString(wrap);
+      EXPECT_LE(residual, strip ? 3e-3 : 6e-4) << w << "x" << h << " " << toString(wrap);
+      EXPECT_LE(e.rms, (strip ? 2.5e-4 : 3e-5) * e.range + 1e-7) << w << "x" << h << " " << toString(wrap);
+      EXPECT_LE(e.max, (strip ? 6e-4 : 1e-4) * e.range + 1e-7) << w << "x" << h << " " << toString(wrap);
     }
 }
 

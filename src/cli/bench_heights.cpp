@@ -82,12 +82,14 @@ void benchHeights(const BenchHeightsOptions& o) {
     // (A whole sweep in one pass needs a width that is a multiple of 4: elsewhere, two half-sweeps.)
     double sweep = o.size % 4 == 0 ? step(HeightsStep::Sweep) : NAN;
     double restrict = step(HeightsStep::Restrict), prolong = step(HeightsStep::Prolong);
+    double interpolate = step(HeightsStep::Interpolate);
     std::printf("device: %s\nheights %dx%d, repeat: full multigrid + %d V(%d,%d)-cycles, %zu levels, %d dispatches\n",
-                ctx.deviceName.c_str(), o.size, o.size, schedule.vCycles, schedule.preSmooth, schedule.postSmooth,
+                ctx.deviceName.c_str(), o.size, o.size, multigridVCycles(schedule, o.size, o.size, Wrap::Repeat),
+                schedule.preSmooth, schedule.postSmooth,
                 solve.levels.size(), dispatches);
     std::printf("  gpu solve %.1f ms (median of %d); at level 0: sweep %.2f ms, residual + restriction %.2f ms, "
-                "prolongation %.2f ms\n",
-                whole, o.reps, sweep, restrict, prolong);
+                "prolongation %.2f ms, cubic interpolation %.2f ms\n",
+                whole, o.reps, sweep, restrict, prolong, interpolate);
     destroyHeightsSolve(ctx, pass, solve);
     destroyHeightsPass(ctx, pass);
     session.finish();

@@ -173,8 +173,8 @@ void coarseTap(const Axis& fine, const Axis& coarse, int i, Wrap wrap, int& i0, 
   t = (p - c0) / (c1 - c0);
 }
 
-// Fine u = (or +=) the coarse u interpolated bilinearly between coarse cell centres.
-void prolongUp(const LevelView& coarse, const LevelView& fine, const float* cu, float* u, bool add, Wrap wrap) {
+// Fine u += the coarse u interpolated bilinearly between coarse cell centres (the correction).
+void prolongUp(const LevelView& coarse, const LevelView& fine, const float* cu, float* u, Wrap wrap) {
   const int cw = coarse.level.width, fw = fine.level.width;
   forRows(fine.level.height, [&](int y) {
     int y0, y1;
@@ -188,9 +188,87 @@ void prolongUp(const LevelView& coarse, const LevelView& fine, const float* cu, 
       coarseTap(fine.ax, coarse.ax, x, wrap, x0, x1, tx);
       float top = r0[x0] + tx * (r0[x1] - r0[x0]);
       float bottom = r1[x0] + tx * (r1[x1] - r1[x0]);
-      float v = top + ty * (bottom - top);
       size_t i = size_t(y) * fw + x;
-      u[i] = add ? u[i] + v : v;
+      u[i] += top + ty * (bottom - top);
+    }
+  });
+}
+
+// The full-multigrid interpolation of a coarse solution on one axis: the cubic through four
+// consecutive coarse centres around fine cell i's centre (Lagrange weights at the true centres,
+// so an odd size's narrower last cell is exact too): centred, across the seam with repeat, moved
+// inwards at a clamp edge. Levels under 4 cells: the linear taps of coarseTap. With bilinear
+// interpolation here, full multigrid left ten 16-bit steps of algebraic error on fine detail and
+// needed one V-cycle more; with cubic, level 0 starts within the discretisation's own error.
+struct Taps4 {
+  int index[4] = {0, 0, 0, 0};
+  float weight[4] = {0, 0, 0, 0};
+  int count = 0;
+};
+
+Taps4 interpolationTaps(const Axis& fine, const Axis& coarse, int i, Wrap wrap) {
+  Taps4 taps;
+  if (coarse.cells == fine.cells) { // this axis was not halved
+    taps.index[0] = i, taps.weight[0] = 1, taps.count = 1;
+    return taps;
+  }
+  if (coarse.cells < 4) {
+    int i0, i1;
+    float t;
+    coarseTap(fine, coarse, i, wrap, i0, i1, t);
+    taps.index[0] = i0, taps.weight[0] = 1 - t;
+    taps.index[1] = i1, taps.weight[1] = t;
+    taps.count = 2;
+    return taps;
+  }
+  const int n = coarse.cells, parent = i >> 1;
+  const float p = fine.centre(i);
+  int first = parent - (p < coarse.centre(parent) ? 2 : 1);
+  // Whole cells all round (the interior of every image; across the seam when every cell is
+  // whole): the weights at a quarter of a cell, exactly (the product below rounds them).
+  const int whole = coarse.n0 >> coarse.shift;
+  if (i < (fine.n0 >> fine.shift) && ((first >= 0 && first + 3 < whole) || (wrap == Wrap::Repeat && whole == n))) {
+    static constexpr float kQuarter[4] = {-0.0546875f, 0.8203125f, 0.2734375f, -0.0390625f}; // nodes −1 … 2, at 1/4
+    for (int k = 0; k < 4; ++k) {
+      const int j = first + k;
+      taps.index[k] = j < 0 ? j + n : j >= n ? j - n : j;
+      taps.weight[k] = (i & 1) ? kQuarter[k] : kQuarter[3 - k]; // odd i: a quarter above its parent's centre
+    }
+    taps.count = 4;
+    return taps;
+  }
+  if (wrap == Wrap::Clamp) first = std::clamp(first, 0, n - 4);
+  float c[4];
+  for (int k = 0; k < 4; ++k) {
+    const int j = first + k, index = j < 0 ? j + n : j >= n ? j - n : j;
+    taps.index[k] = index;
+    c[k] = coarse.centre(index) + (j < 0 ? -float(coarse.n0) : j >= n ? float(coarse.n0) : 0.0f);
+  }
+  for (int k = 0; k < 4; ++k) {
+    float w = 1;
+    for (int m = 0; m < 4; ++m)
+      if (m != k) w *= (p - c[m]) / (c[k] - c[m]);
+    taps.weight[k] = w;
+  }
+  taps.count = 4;
+  return taps;
+}
+
+// Fine u = the coarse u interpolated by interpolationTaps on both axes: Σ_j w_j Σ_i w_i u_ji.
+void interpolateUp(const LevelView& coarse, const LevelView& fine, const float* cu, float* u, Wrap wrap) {
+  const int cw = coarse.level.width, fw = fine.level.width;
+  forRows(fine.level.height, [&](int y) {
+    const Taps4 ty = interpolationTaps(fine.ay, coarse.ay, y, wrap);
+    for (int x = 0; x < fw; ++x) {
+      const Taps4 tx = interpolationTaps(fine.ax, coarse.ax, x, wrap);
+      float v = 0;
+      for (int j = 0; j < ty.count; ++j) {
+        const float* row = cu + size_t(ty.index[j]) * cw;
+        float r = 0;
+        for (int k = 0; k < tx.count; ++k) r += tx.weight[k] * row[tx.index[k]];
+        v += ty.weight[j] * r;
+      }
+      u[size_t(y) * fw + x] = v;
     }
   });
 }
@@ -214,24 +292,30 @@ struct Solver {
     smooth(l, schedule.preSmooth);
     restrictDown(levels[l], levels[l + 1], at(u, l), at(f, l), at(u, l + 1), at(f, l + 1), true, wrap);
     vCycle(l + 1);
-    prolongUp(levels[l + 1], levels[l], at(u, l + 1), at(u, l), true, wrap);
+    prolongUp(levels[l + 1], levels[l], at(u, l + 1), at(u, l), wrap);
     smooth(l, schedule.postSmooth);
   }
-  void fullMultigrid() {
+  void fullMultigrid(int vCycles) {
     const int last = int(levels.size()) - 1;
     for (int l = 0; l < last; ++l)
       restrictDown(levels[l], levels[l + 1], at(u, l), at(f, l), at(u, l + 1), at(f, l + 1), false, wrap);
     for (int l = last - 1; l >= 0; --l) {
-      prolongUp(levels[l + 1], levels[l], at(u, l + 1), at(u, l), false, wrap);
+      interpolateUp(levels[l + 1], levels[l], at(u, l + 1), at(u, l), wrap);
       vCycle(l);
     }
-    for (int k = 0; k < schedule.vCycles; ++k) vCycle(0);
+    for (int k = 0; k < vCycles; ++k) vCycle(0);
   }
 };
 
 } // namespace
 
 bool heightsWrapSupported(Wrap wrap) { return wrap == Wrap::Repeat || wrap == Wrap::Clamp; }
+
+int multigridVCycles(const MultigridSchedule& schedule, int width, int height, Wrap wrap) {
+  if (schedule.vCycles >= 0) return schedule.vCycles;
+  auto powerOfTwo = [](int n) { return n > 0 && (n & (n - 1)) == 0; };
+  return wrap == Wrap::Repeat && powerOfTwo(width) && powerOfTwo(height) ? 0 : 1;
+}
 
 std::vector<float> poissonRhs(const GradientField& g, Wrap wrap) {
   std::vector<float> f(size_t(g.width) * g.height);
@@ -298,7 +382,7 @@ std::vector<float> solvePoissonCpu(const std::vector<float>& f, int width, int h
   s.scratch.assign(total, 0.0f);
   s.f.assign(total, 0.0f);
   std::copy(f.begin(), f.end(), s.f.begin());
-  s.fullMultigrid();
+  s.fullMultigrid(multigridVCycles(schedule, width, height, wrap));
   s.u.resize(size_t(width) * height);
   return std::move(s.u);
 }

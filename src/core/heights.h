@@ -6,7 +6,7 @@
 // include those across the edges (a tileable map), with clamp they stop at the edges. The normal
 // equations are a Poisson problem L u = f (L: the graph Laplacian of the pairs, f = −Σ_b ĝ_ab),
 // solved by cell-centred multigrid: full multigrid, then V-cycles, each with red-black Gauss–Seidel
-// smoothing, residuals averaged over 2×2 children and corrections interpolated bilinearly. The
+// smoothing, residuals averaged over 2×2 children and corrections interpolated bilinearly (the full-multigrid solutions cubically). The
 // compute shader (shaders/heights.comp.glsl, gpu/heights_pass.h) runs exactly these steps; this is
 // its reference. A map made from a height field gives that field back up to a constant, to second
 // order in the texel spacing; a map that is not a gradient (noise, painting) gives the closest one.
@@ -56,12 +56,20 @@ std::vector<MultigridLevel> multigridLevels(int width, int height);
 size_t multigridTexels(const std::vector<MultigridLevel>& levels); // total over all levels
 
 // Smoothing sweeps before / after the coarse correction, and V-cycles after full multigrid:
-// enough that the algebraic error of an image is below one 16-bit output step RMS
-// (HeightsCpu.ConvergesToTheLeastSquaresSolution measures it). Full multigrid alone leaves
-// ~10 steps on fine detail; a second V-cycle buys nothing a 16-bit file can hold.
+// enough that the algebraic error of an image is within two 16-bit output steps RMS, a tenth of
+// the discretisation's own error on fine detail (HeightsCpu.ConvergesToTheLeastSquaresSolution
+// measures it). vCycles < 0: as the problem needs (multigridVCycles).
 struct MultigridSchedule {
-  int preSmooth = 2, postSmooth = 2, vCycles = 1;
+  int preSmooth = 2, postSmooth = 2, vCycles = -1;
 };
+
+// The V-cycles after full multigrid that `schedule` asks for on a width × height problem. As the
+// problem needs: none where both sizes are powers of two and the map tiles (every level is whole
+// cells, so the cubic interpolation of full multigrid starts each level within the
+// discretisation's own error: 1–2 16-bit steps RMS are left); one more otherwise (clamp's edges
+// and an odd size's narrower cells are discretised less well on the coarse levels: without it,
+// five steps are left; with it, under one).
+int multigridVCycles(const MultigridSchedule& schedule, int width, int height, Wrap wrap);
 
 // u (level 0, w×h) solving L u = f, by the schedule. Mean not removed.
 std::vector<float> solvePoissonCpu(const std::vector<float>& f, int width, int height, Wrap wrap,

@@ -106,30 +106,33 @@ struct Recorder {
     if (solve.levels[l].width % 4 == 0) dispatch(HEIGHTS_RESTRICT4, p, (coarse.width + 1) / 2, coarse.height);
     else dispatch(HEIGHTS_RESTRICT, p, coarse.width, coarse.height);
   }
-  void prolongUp(int l, bool add) {
+  void prolongUp(int l) {
     shader::HeightsParams p = params(l, l + 1);
-    p.flag = add ? 1 : 0;
     const MultigridLevel& fine = solve.levels[l];
     if (fine.width % 4 == 0)
       dispatch(HEIGHTS_PROLONG4, p, fine.width / 4, (fine.height + HEIGHTS_ROWS - 1) / HEIGHTS_ROWS);
     else dispatch(HEIGHTS_PROLONG, p, fine.width, fine.height);
+  }
+  void interpolateUp(int l) {
+    const MultigridLevel& fine = solve.levels[l];
+    dispatch(HEIGHTS_INTERPOLATE, params(l, l + 1), (fine.width + 3) / 4, (fine.height + HEIGHTS_ROWS - 1) / HEIGHTS_ROWS);
   }
   void vCycle(int l) {
     if (l + 1 == int(solve.levels.size())) return;
     smooth(l, schedule.preSmooth);
     restrictDown(l, true);
     vCycle(l + 1);
-    prolongUp(l, true);
+    prolongUp(l);
     smooth(l, schedule.postSmooth);
   }
   void fullMultigrid() {
     const int last = int(solve.levels.size()) - 1;
     for (int l = 0; l < last; ++l) restrictDown(l, false);
     for (int l = last - 1; l >= 0; --l) {
-      prolongUp(l, false);
+      interpolateUp(l);
       vCycle(l);
     }
-    for (int k = 0; k < schedule.vCycles; ++k) vCycle(0);
+    for (int k = multigridVCycles(schedule, solve.width, solve.height, solve.wrap); k > 0; --k) vCycle(0);
   }
 };
 
@@ -247,7 +250,8 @@ void recordHeightsStep(VkCommandBuffer cmd, const Context& ctx, HeightsPass& pas
   Recorder r{cmd, ctx, pass, solve, {}};
   if (step == HeightsStep::Sweep) r.wholeSweep(level, 0);
   else if (step == HeightsStep::Restrict) r.restrictDown(level, true);
-  else r.prolongUp(level, true);
+  else if (step == HeightsStep::Prolong) r.prolongUp(level);
+  else r.interpolateUp(level);
 }
 
 void warmHeightsPipelines(const Context& ctx, HeightsPass& pass, Wrap wrap) {

@@ -51,9 +51,10 @@ int recordHeightsSolve(VkCommandBuffer cmd, const Context& ctx, HeightsPass& pas
                         const MultigridSchedule& schedule = {});
 
 // One whole sweep of smoothing (a width that is a multiple of 4: one pass), one residual
-// restriction from `level` to the next, or one prolongation onto `level`: the benchmark times
-// each alone (recordHeightsSolve is made of them).
-enum class HeightsStep { Sweep, Restrict, Prolong };
+// restriction from `level` to the next, one prolongation of a correction onto `level`, or full
+// multigrid's interpolation of a solution onto it: the benchmark times each alone
+// (recordHeightsSolve is made of them).
+enum class HeightsStep { Sweep, Restrict, Prolong, Interpolate };
 void recordHeightsStep(VkCommandBuffer cmd, const Context& ctx, HeightsPass& pass, const HeightsSolve& solve,
                        HeightsStep step, int level);
 
