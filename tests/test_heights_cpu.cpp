@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <utility>
 
 using namespace vkdemo;
 using namespace vkdemo::test;
@@ -186,47 +187,72 @@ TEST(HeightsCpu, NoisyNonIntegrableMapGivesTheClosestField) {
   EXPECT_LE(step, 6.0 * sigma);
 }
 
-// What the decoder gives (readNormalMapGradients: one division a texel, |n| on |n|²) against the
-// definition: decode c = v / 65535, n = normalize(2c − 1), ∂h/∂x = −n_x / (S max(n_z, 0.01)), y
-// likewise with green's sign. On a 16-bit PNG of two decoding bands (the decoder's second runs
-// beside the first band's gradients), normals of lengths 0.85 to 1.15 (inside the tolerance)
-// and some at and past the horizon, both conventions.
-TEST(HeightsCpu, NormalMapGradientsMatchTheDefinition) {
-  const int w = 1024, h = 2100; // bands of 4 MiB of floats: 1365 rows
-  std::vector<uint16_t> texels(size_t(w) * h * 3);
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> angle(0.0, 6.283185307179586), tilt(0.0, 1.2), scale(0.85, 1.15);
-  for (size_t i = 0; i < size_t(w) * h; ++i) {
-    // One texel in 64 lies at or past the horizon (tilts up to 1.75 rad).
-    const double t = i % 64 == 0 ? 1.5 + 0.25 * tilt(rng) / 1.2 : tilt(rng), a = angle(rng), l = scale(rng);
-    const double n[3] = {l * std::sin(t) * std::cos(a), l * std::sin(t) * std::sin(a), l * std::cos(t)};
-    for (int k = 0; k < 3; ++k) texels[3 * i + k] = uint16_t(std::lround(std::clamp(0.5 * n[k] + 0.5, 0.0, 1.0) * 65535.0));
-  }
-  TempDir dir;
-  const std::string path = dir.path("normals.png");
-  {
-    ImageFileWriter writer(path, w, h, 3, OIIO::TypeDesc::UINT16);
-    writer.writeRows(0, h, texels.data(), 3 * sizeof(uint16_t));
-    writer.commit();
-  }
-  for (Convention convention : {Convention::OpenGL, Convention::DirectX}) {
-    const float strength = 4.0f, sign = convention == Convention::DirectX ? -1.0f : 1.0f;
-    GradientField g = readNormalMapGradients(path, strength, convention, {});
-    ASSERT_EQ(g.width, w);
-    ASSERT_EQ(g.height, h);
-    double worst = 0;
-    for (size_t i = 0; i < size_t(w) * h; ++i) {
-      double n[3];
-      for (int k = 0; k < 3; ++k) n[k] = 2.0 * (double(texels[3 * i + k]) / 65535.0) - 1.0;
-      const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-      const double z = std::max(n[2] / l, double(kMinNormalZ));
-      const double want[2] = {-(n[0] / l) / (strength * z), -(sign * n[1] / l) / (strength * z)};
-      const double got[2] = {g.gx[i], g.gy[i]};
-      for (int k = 0; k < 2; ++k) worst = std::max(worst, std::abs(got[k] - want[k]) / std::max(1.0, std::abs(want[k])));
+// What the decoder gives (readNormalMapRhs: gradients with one division a texel, |n| on |n|², and
+// f made band by band from a window of gradient rows) against the definition: decode
+// c = v / 65535, n = normalize(2c − 1), ∂h/∂x = −n_x / (S max(n_z, 0.01)), y likewise with green's
+// sign, then poissonRhs of the whole field. Normals of lengths 0.85 to 1.15 (inside the
+// tolerance), some at and past the horizon; both conventions and both wraps; a 16-bit PNG of two
+// decoding bands (the second decodes beside the first's gradients), and images of one to three
+// rows, where rows 0 and h − 1 pair with each other or with nothing.
+TEST(HeightsCpu, NormalMapRhsMatchesTheDefinition) {
+  struct Size {
+    int w, h;
+  };
+  for (Size size : {Size{1024, 2100}, Size{7, 1}, Size{5, 2}, Size{6, 3}}) { // 1024 wide: bands of 1365 rows
+    const int w = size.w, h = size.h;
+    const size_t n = size_t(w) * h;
+    std::vector<uint16_t> texels(n * 3);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> angle(0.0, 6.283185307179586), tilt(0.0, 1.2), scale(0.85, 1.15);
+    for (size_t i = 0; i < n; ++i) {
+      // One texel in 64 lies at or past the horizon (tilts up to 1.75 rad).
+      const double t = i % 64 == 0 ? 1.5 + 0.25 * tilt(rng) / 1.2 : tilt(rng), a = angle(rng), l = scale(rng);
+      const double v[3] = {l * std::sin(t) * std::cos(a), l * std::sin(t) * std::sin(a), l * std::cos(t)};
+      for (int k = 0; k < 3; ++k)
+        texels[3 * i + k] = uint16_t(std::lround(std::clamp(0.5 * v[k] + 0.5, 0.0, 1.0) * 65535.0));
     }
-    std::printf("%s: worst gradient difference %.2g (relative above 1)\n", convention == Convention::DirectX ? "directx" : "opengl", worst);
-    // Decoding in float rounds 2c − 1 to ~10⁻⁷, a few 10⁻⁶ of a gradient at the horizon; any wrong
-    // term (the length, the horizon's floor, a sign) is off by percents.
-    EXPECT_LE(worst, 2e-5);
+    TempDir dir;
+    const std::string path = dir.path("normals.png");
+    {
+      ImageFileWriter writer(path, w, h, 3, OIIO::TypeDesc::UINT16);
+      writer.writeRows(0, h, texels.data(), 3 * sizeof(uint16_t));
+      writer.commit();
+    }
+    for (Convention convention : {Convention::OpenGL, Convention::DirectX})
+      for (Wrap wrap : {Wrap::Repeat, Wrap::Clamp}) {
+        const float strength = 4.0f, sign = convention == Convention::DirectX ? -1.0f : 1.0f;
+        GradientField g{w, h, std::vector<float>(n), std::vector<float>(n)};
+        for (size_t i = 0; i < n; ++i) {
+          double c[3];
+          for (int k = 0; k < 3; ++k) c[k] = 2.0 * (double(texels[3 * i + k]) / 65535.0) - 1.0;
+          const double l = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+          const double z = std::max(c[2] / l, double(kMinNormalZ));
+          g.gx[i] = float(-(c[0] / l) / (strength * z));
+          g.gy[i] = float(-(sign * c[1] / l) / (strength * z));
+        }
+        const std::vector<float> want = poissonRhs(g, wrap);
+        const PoissonProblem got = readNormalMapRhs(path, strength, convention, wrap);
+        ASSERT_EQ(got.width, w);
+        ASSERT_EQ(got.height, h);
+        ASSERT_EQ(got.f.size(), n);
+        double worst = 0;
+        for (int y = 0; y < h; ++y)
+          for (int x = 0; x < w; ++x) {
+            // The gradients f is made of (the texel's and its four neighbours', across the edges
+            // too): decoding each in float rounds 2c − 1 to ~10⁻⁷, a few 10⁻⁶ of a gradient at
+            // the horizon; a wrong term (the length, the horizon's floor, a sign, a row paired
+            // with the wrong one) is off by percents of them.
+            double magnitude = 1;
+            for (auto [dx, dy] : {std::pair{0, 0}, {1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+              const size_t j = size_t((y + dy + h) % h) * w + size_t((x + dx + w) % w);
+              magnitude += std::abs(g.gx[j]) + std::abs(g.gy[j]);
+            }
+            const size_t i = size_t(y) * w + x;
+            worst = std::max(worst, std::abs(double(got.f[i]) - want[i]) / magnitude);
+          }
+        std::printf("%dx%d, %s, %s: worst difference of f %.2g (of the gradients' magnitude)\n", w, h,
+                    convention == Convention::DirectX ? "directx" : "opengl", toString(wrap), worst);
+        EXPECT_LE(worst, 2e-5);
+      }
   }
 }

@@ -87,8 +87,9 @@ HeightsTimes runHeights(const HeightsOptions& o, bool quiet) {
   checkOutputPath(o.output); // fail before any work
   std::future<std::unique_ptr<GpuReady>> gpu;
   if (!o.cpu) gpu = std::async(std::launch::async, [&] { return std::make_unique<GpuReady>(o.device, o.wrap); });
-  GradientField g =
-      foldingLibraryStderr([&] { return readNormalMapGradients(o.input, o.strength, o.convention, o.limits); });
+  const PoissonProblem problem = foldingLibraryStderr(
+      [&] { return readNormalMapRhs(o.input, o.strength, o.convention, o.wrap, o.limits); });
+  const int width = problem.width, height = problem.height;
   auto decoded = Clock::now();
   times.decodeMs = msBetween(start, decoded);
 
@@ -99,22 +100,22 @@ HeightsTimes runHeights(const HeightsOptions& o, bool quiet) {
   auto write = [&](const float* u) {
     auto solved = Clock::now();
     times.solveWallMs = msBetween(decoded, solved);
-    const HeightSpan span = heightSpan(u, size_t(g.width) * size_t(g.height));
+    const HeightSpan span = heightSpan(u, size_t(width) * size_t(height));
     times.range = span.range;
     auto spanned = Clock::now();
     times.normaliseMs = msBetween(solved, spanned);
-    writeHeights(o.output, g.width, g.height, u, span, type);
+    writeHeights(o.output, width, height, u, span, type);
     times.encodeMs = msBetween(spanned, Clock::now());
   };
   if (o.cpu) {
-    std::vector<float> u = integrateHeightsCpu(g, o.wrap);
+    std::vector<float> u = solvePoissonCpu(problem.f, width, height, o.wrap);
     write(u.data());
     times.solveMs = times.solveWallMs;
   } else {
     std::unique_ptr<GpuReady> ready = gpu.get();
     HeightsStats stats;
     try {
-      integrateHeightsGpu(ready->session.ctx(), ready->pass, g, o.wrap, write, &stats);
+      integrateHeightsGpu(ready->session.ctx(), ready->pass, problem.f.data(), width, height, o.wrap, write, &stats);
     } catch (const DeviceLimitError& e) {
       throw std::runtime_error(std::string(e.what()) + "; use --cpu");
     }
@@ -126,7 +127,7 @@ HeightsTimes runHeights(const HeightsOptions& o, bool quiet) {
 
   if (!quiet) {
     const char* bitsText = type == OIIO::TypeDesc::FLOAT ? "float" : type == OIIO::TypeDesc::UINT16 ? "16-bit" : "8-bit";
-    std::printf("wrote %s (%dx%d, %s, wrap %s, strength %g%s) on %s\n", o.output.c_str(), g.width, g.height, bitsText,
+    std::printf("wrote %s (%dx%d, %s, wrap %s, strength %g%s) on %s\n", o.output.c_str(), width, height, bitsText,
                 toString(o.wrap), o.strength, o.convention == Convention::DirectX ? ", DirectX green" : "",
                 o.cpu ? "the CPU" : "the GPU");
     // The file holds h' in [0, 1]; the relief is h' times the range, so its depth in texels is S × range.

@@ -335,20 +335,26 @@ void removeMean(std::vector<float>& u) {
   tbb::parallel_for(size_t(0), u.size(), [&](size_t i) { u[i] = float(u[i] - mean); });
 }
 
+void poissonRhsRow(int w, Wrap wrap, const float* gx, const float* gyUp, const float* gy, const float* gyDown,
+                   float* f) {
+  for (int x = 0; x < w; ++x) {
+    Neighbours n = neighbours(x, 0, w, 1, wrap); // left and right only: the rows come as arguments
+    // Σ_b ĝ_ab: the mean gradient along each step a → b (y is up: the row above is +y).
+    float flux = 0;
+    if (n.right >= 0) flux += 0.5f * (gx[x] + gx[n.right]);
+    if (n.left >= 0) flux -= 0.5f * (gx[x] + gx[n.left]);
+    if (gyUp) flux += 0.5f * (gy[x] + gyUp[x]);
+    if (gyDown) flux -= 0.5f * (gy[x] + gyDown[x]);
+    f[x] = -flux;
+  }
+}
+
 void poissonRhs(const GradientField& g, Wrap wrap, float* f) {
   const int w = g.width, h = g.height;
   forRows(h, [&](int y) {
-    for (int x = 0; x < w; ++x) {
-      size_t i = size_t(y) * w + x;
-      Neighbours n = neighbours(x, y, w, h, wrap);
-      // Σ_b ĝ_ab: the mean gradient along each step a → b (y is up: the row above is +y).
-      float flux = 0;
-      if (n.right >= 0) flux += 0.5f * (g.gx[i] + g.gx[size_t(y) * w + n.right]);
-      if (n.left >= 0) flux -= 0.5f * (g.gx[i] + g.gx[size_t(y) * w + n.left]);
-      if (n.up >= 0) flux += 0.5f * (g.gy[i] + g.gy[size_t(n.up) * w + x]);
-      if (n.down >= 0) flux -= 0.5f * (g.gy[i] + g.gy[size_t(n.down) * w + x]);
-      f[i] = -flux;
-    }
+    Neighbours n = neighbours(0, y, w, h, wrap);
+    auto row = [&](int r) { return r >= 0 ? g.gy.data() + size_t(r) * w : nullptr; };
+    poissonRhsRow(w, wrap, g.gx.data() + size_t(y) * w, row(n.up), row(y), row(n.down), f + size_t(y) * w);
   });
 }
 

@@ -38,6 +38,11 @@ bool heightsWrapSupported(Wrap wrap);
 // f = −Σ_b ĝ_ab, the right-hand side of L u = f, into `f` (width × height floats).
 void poissonRhs(const GradientField& g, Wrap wrap, float* f);
 std::vector<float> poissonRhs(const GradientField& g, Wrap wrap);
+// One row of it, from the row's gx and the gy of the row, of the row above and of the row below
+// it pairs with (nullptr where there is no such pair): what poissonRhs does for each row, so that
+// a reader can make f band by band without keeping the whole gradient field.
+void poissonRhsRow(int width, Wrap wrap, const float* gx, const float* gyUp, const float* gy, const float* gyDown,
+                   float* f);
 
 // u − mean(u), in place.
 void removeMean(std::vector<float>& u);

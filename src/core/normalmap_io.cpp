@@ -5,13 +5,22 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
+#include <utility>
 
 namespace vkdemo {
 
-GradientField readNormalMapGradients(const std::string& path, float strength, Convention convention,
-                                     const DecodeLimits& limits) {
-  GradientField g;
+namespace {
+
+// The gradients of a normal map a band at a time: `start(w, h)` once the size is known; per band
+// of rows [y0, y1), `rowsAt(y0, y1)` says where its gx and gy rows go (contiguous, w floats a row)
+// and `done(y0, y1)` follows once they are there. Bands come in order, one at a time.
+void decodeGradients(const std::string& path, float strength, Convention convention, const DecodeLimits& limits,
+                     uint64_t keptBytesPerTexel, const std::function<void(int, int)>& start,
+                     const std::function<std::pair<float*, float*>(int, int)>& rowsAt,
+                     const std::function<void(int, int)>& done) {
   const float greenSign = convention == Convention::DirectX ? -1.0f : 1.0f;
   // Per row: texels far from unit length, and the first of them (−1: none); also the first
   // non-finite one. Rows are decoded in parallel, so each keeps its own.
@@ -19,14 +28,14 @@ GradientField readNormalMapGradients(const std::string& path, float strength, Co
   std::vector<float> firstOffLength;
   int w = 0, h = 0;
   readImageInBands(
-      path, limits, 2 * sizeof(float), "normal maps",
+      path, limits, keptBytesPerTexel, "normal maps",
       [&](const OIIO::ImageSpec& spec) {
         if (spec.nchannels < 3)
           throw InputError(path + ": " + std::to_string(spec.nchannels) + " channel" + (spec.nchannels == 1 ? "" : "s") +
                            ", but a normal map has 3 (RGB); is it a height image?");
         w = spec.width;
         h = spec.height;
-        g = {w, h, largeVector<float>(size_t(w) * size_t(h)), largeVector<float>(size_t(w) * size_t(h))};
+        start(w, h);
         offCount.assign(size_t(h), 0);
         firstOff.assign(size_t(h), -1);
         firstNonFinite.assign(size_t(h), -1);
@@ -41,10 +50,11 @@ GradientField readNormalMapGradients(const std::string& path, float strength, Co
         constexpr float hi = (1.0f + kNormalLengthTolerance) * (1.0f + kNormalLengthTolerance);
         constexpr float minZ2 = kMinNormalZ * kMinNormalZ;
         const float s = strength, sy = greenSign;
+        const auto [gxRows, gyRows] = rowsAt(y0, y1);
         tbb::parallel_for(y0, y1, [&](int y) {
           const float* c = rows + size_t(y - y0) * size_t(w) * 3;
-          float* gx = g.gx.data() + size_t(y) * size_t(w);
-          float* gy = g.gy.data() + size_t(y) * size_t(w);
+          float* gx = gxRows + size_t(y - y0) * size_t(w);
+          float* gy = gyRows + size_t(y - y0) * size_t(w);
           int off = 0, bad = 0;
           for (int x = 0; x < w; ++x) {
             const float nx = 2.0f * c[3 * x] - 1.0f, ny = 2.0f * c[3 * x + 1] - 1.0f, nz = 2.0f * c[3 * x + 2] - 1.0f;
@@ -80,6 +90,7 @@ GradientField readNormalMapGradients(const std::string& path, float strength, Co
           if (firstNonFinite[size_t(y)] >= 0)
             throw InputError(path + ": value is not a finite number at (" + std::to_string(firstNonFinite[size_t(y)]) +
                              ", " + std::to_string(y) + ")");
+        done(y0, y1);
       });
 
   size_t off = 0;
@@ -96,7 +107,62 @@ GradientField readNormalMapGradients(const std::string& path, float strength, Co
                   100.0 * double(off) / (double(w) * h), firstOffLength[offRow], firstOff[offRow], offRow);
     throw InputError(path + ": " + detail);
   }
-  return g;
+}
+
+} // namespace
+
+PoissonProblem readNormalMapRhs(const std::string& path, float strength, Convention convention, Wrap wrap,
+                                const DecodeLimits& limits) {
+  PoissonProblem problem;
+  int w = 0, h = 0;
+  // A window of gradient rows: the last two rows of the band before, then this band's. Row r's f
+  // needs gx of r and gy of r − 1, r, r + 1, so each band completes f up to its second-to-last
+  // row; rows 0 and h − 1 (across the seam from each other with repeat) wait for the end, with
+  // copies of rows 0 and 1.
+  std::vector<float> gx, gy, firstGx, firstGy; // firstGy: rows 0 and 1
+  int windowStart = 0;                          // the image row of the window's first row
+  auto gxRow = [&](int r) { return gx.data() + size_t(r - windowStart) * size_t(w); };
+  auto gyRow = [&](int r) { return gy.data() + size_t(r - windowStart) * size_t(w); };
+  decodeGradients(
+      path, strength, convention, limits, sizeof(float),
+      [&](int width, int height) {
+        w = width;
+        h = height;
+        problem = {w, h, largeVector<float>(size_t(w) * size_t(h))};
+      },
+      [&](int y0, int y1) {
+        // Keep rows y0 − 2 and y0 − 1 (those there are) at the front, then room for the band.
+        const int keep = std::min(y0, 2);
+        if (keep > 0 && y0 - keep > windowStart) {
+          std::copy(gxRow(y0 - keep), gxRow(y0), gx.begin());
+          std::copy(gyRow(y0 - keep), gyRow(y0), gy.begin());
+        }
+        windowStart = y0 - keep;
+        const size_t need = size_t(keep + y1 - y0) * size_t(w);
+        if (gx.size() < need) gx.resize(need), gy.resize(need);
+        return std::pair<float*, float*>(gxRow(y0), gyRow(y0));
+      },
+      [&](int y0, int y1) {
+        if (y0 == 0) firstGx.assign(gxRow(0), gxRow(0) + w);
+        for (int r = y0; r < std::min(y1, 2); ++r) // rows 0 and 1, from one band or two
+          firstGy.insert(firstGy.end(), gyRow(r), gyRow(r) + w);
+        tbb::parallel_for(std::max(y0 - 1, 1), y1 - 1, [&](int r) {
+          poissonRhsRow(w, wrap, gxRow(r), gyRow(r - 1), gyRow(r), gyRow(r + 1), problem.f.data() + size_t(r) * w);
+        });
+      });
+  // Rows 0 and h − 1: their pairs as poissonRhs makes them (none across the edge with clamp; none
+  // at all along a one-row image; with two rows and repeat, the other row above and below).
+  const bool repeat = wrap == Wrap::Repeat;
+  const float* row1 = h > 1 ? firstGy.data() + w : nullptr;
+  if (h > 1) {
+    const float* last = gyRow(h - 1);
+    poissonRhsRow(w, wrap, gxRow(h - 1), gyRow(h - 2), last, repeat ? firstGy.data() : nullptr,
+                  problem.f.data() + size_t(h - 1) * w);
+    poissonRhsRow(w, wrap, firstGx.data(), repeat ? last : nullptr, firstGy.data(), row1, problem.f.data());
+  } else {
+    poissonRhsRow(w, wrap, firstGx.data(), nullptr, firstGy.data(), nullptr, problem.f.data());
+  }
+  return problem;
 }
 
 } // namespace vkdemo

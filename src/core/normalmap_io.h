@@ -1,4 +1,5 @@
-// Reading a tangent-space normal map back as the gradient field it implies (`vkdemo heights`).
+// Reading a tangent-space normal map back as the gradient field it implies, and that field's
+// Poisson right-hand side (`vkdemo heights`).
 #pragma once
 #include "core/heights.h"
 #include "core/image_io.h"
@@ -15,7 +16,14 @@ namespace vkdemo {
 // kNormalLengthTolerance in more than kMaxOffUnitFraction of the texels): a height or colour image.
 constexpr float kNormalLengthTolerance = 0.25f;
 constexpr double kMaxOffUnitFraction = 0.01;
-GradientField readNormalMapGradients(const std::string& path, float strength, Convention convention,
-                                     const DecodeLimits& limits = {});
+// The image's heights problem: f = poissonRhs of those gradients (bit for bit), made band by band
+// as the image decodes, so the gradients are never held whole (half the memory, and no pass over
+// them after the decoding).
+struct PoissonProblem {
+  int width = 0, height = 0;
+  std::vector<float> f;
+};
+PoissonProblem readNormalMapRhs(const std::string& path, float strength, Convention convention, Wrap wrap,
+                                const DecodeLimits& limits = {});
 
 } // namespace vkdemo

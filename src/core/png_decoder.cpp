@@ -1,5 +1,6 @@
 #include "core/png_decoder.h"
 
+#include <tbb/parallel_for.h>
 #include <zlib.h>
 
 #include <cstring>
@@ -161,7 +162,8 @@ void PngDecoder::samples(int rows, int channels, T* out, Convert convert) {
   if (channels < 1 || channels > channels_) throw std::logic_error("PngDecoder: " + std::to_string(channels) + " channels");
   unfilterRows(rows);
   const size_t sampleBytes = size_t(bits_ / 8), bpp = size_t(channels_) * sampleBytes;
-  for (int y = 0; y < rows; ++y) {
+  // Rows on every core: unlike inflating and unfiltering, converting a row needs no other.
+  tbb::parallel_for(0, rows, [&](int y) {
     const uint8_t* cur = &raw_[size_t(y) * rowBytes_ + 1];
     T* o = out + size_t(y) * size_t(width_) * size_t(channels);
     for (int x = 0; x < width_; ++x) {
@@ -170,7 +172,7 @@ void PngDecoder::samples(int rows, int channels, T* out, Convert convert) {
         o[size_t(x) * size_t(channels) + size_t(k)] =
             convert(sampleBytes == 2 ? uint32_t(s[2 * k]) << 8 | s[2 * k + 1] : uint32_t(s[k]));
     }
-  }
+  });
 }
 
 void PngDecoder::read(int rows, int channels, float* out) {

@@ -73,5 +73,10 @@ std::vector<float> integrateHeightsGpu(const Context& ctx, HeightsPass& pass, co
 void integrateHeightsGpu(const Context& ctx, HeightsPass& pass, const GradientField& g, Wrap wrap,
                          const std::function<void(const float* u)>& use, HeightsStats* stats = nullptr,
                          const MultigridSchedule& schedule = {});
+// The same from the right-hand side f (width × height floats, poissonRhs's), copied into mapped
+// memory: for a reader that makes f as it decodes (readNormalMapRhs).
+void integrateHeightsGpu(const Context& ctx, HeightsPass& pass, const float* f, int width, int height, Wrap wrap,
+                         const std::function<void(const float* u)>& use, HeightsStats* stats = nullptr,
+                         const MultigridSchedule& schedule = {});
 
 } // namespace vkdemo
