@@ -13,8 +13,10 @@ layout(local_size_x = HEIGHTS_GROUP_X, local_size_y = 1, local_size_z = 1) in;
 #error "compiled once per kernel with -DHEIGHTS_KERNEL=K (CMakeLists.txt)"
 #endif
 layout(constant_id = 0) const int WRAP = WRAP_REPEAT; // WRAP_REPEAT or WRAP_CLAMP
-// HEIGHTS_SWEEP4 only: 1 reads scratch and writes u, 0 the reverse (p.flag for the others), so
-// that each pipeline touches one buffer each way with no selection per access.
+// HEIGHTS_SWEEP4: 1 reads scratch and writes u, 0 the reverse (p.flag for the half-sweeps), so
+// that each pipeline touches one buffer each way with no selection per access. HEIGHTS_RESTRICT4
+// and HEIGHTS_PROLONG4: 1 finds the fine level's u in scratch (where an odd whole sweep left it)
+// and adds the correction there.
 layout(constant_id = 1) const int FROM_SCRATCH = 0;
 
 layout(push_constant) uniform PushBlock { HeightsParams p; };
@@ -63,6 +65,15 @@ ivec4 neighbours(int x, int y, int w, int h) {
 
 float load(bool scratch, int i) { return scratch ? texelFetch(sRead, i).x : texelFetch(uRead, i).x; }
 
+// The fine level's u as the pipeline reads it (FROM_SCRATCH), as vec4s (i a multiple of 4) and
+// single texels, and the 4-wide write of HEIGHTS_PROLONG4 into the same buffer.
+vec4 source4(int i) { return FROM_SCRATCH == 1 ? texelFetch(sRead4, i >> 2) : texelFetch(uRead4, i >> 2); }
+float source1(int i) { return FROM_SCRATCH == 1 ? texelFetch(sRead, i).x : texelFetch(uRead, i).x; }
+void storeSource4(int i4, vec4 v) {
+  if (FROM_SCRATCH == 1) imageStore(sWrite4, i4, v);
+  else imageStore(uWrite4, i4, v);
+}
+
 // (Σ_b c_ab u_b, Σ_b c_ab), in the reference's order.
 vec2 coupling(bool scratch, int offset, int w, int h, Axis ax, Axis ay, int x, int y) {
   ivec4 n = neighbours(x, y, w, h);
@@ -94,12 +105,12 @@ vec2 coupling(bool scratch, int offset, int w, int h, Axis ax, Axis ay, int x, i
 // in core/heights.cpp says why: the other form's rounding is 10⁻⁴ of the relief at 4096²).
 float laplacian(int offset, int w, int h, Axis ax, Axis ay, int x, int y) {
   ivec4 n = neighbours(x, y, w, h);
-  const float here = texelFetch(uRead, offset + y * w + x).x;
+  const float here = source1(offset + y * w + x);
   float sum = 0.0;
-  if (n.x >= 0) sum += axisCoupling(ax, x, n.x, false) * (here - texelFetch(uRead, offset + y * w + n.x).x);
-  if (n.y >= 0) sum += axisCoupling(ax, x, n.y, true) * (here - texelFetch(uRead, offset + y * w + n.y).x);
-  if (n.z >= 0) sum += axisCoupling(ay, y, n.z, false) * (here - texelFetch(uRead, offset + n.z * w + x).x);
-  if (n.w >= 0) sum += axisCoupling(ay, y, n.w, true) * (here - texelFetch(uRead, offset + n.w * w + x).x);
+  if (n.x >= 0) sum += axisCoupling(ax, x, n.x, false) * (here - source1(offset + y * w + n.x));
+  if (n.y >= 0) sum += axisCoupling(ax, x, n.y, true) * (here - source1(offset + y * w + n.y));
+  if (n.z >= 0) sum += axisCoupling(ay, y, n.z, false) * (here - source1(offset + n.z * w + x));
+  if (n.w >= 0) sum += axisCoupling(ay, y, n.w, true) * (here - source1(offset + n.w * w + x));
   return sum;
 }
 
@@ -139,10 +150,6 @@ void coarseTap(Axis fine, Axis coarse, int i, out int i0, out int i1, out float 
   t = (q - c0) / (c1 - c0);
 }
 
-// The source of HEIGHTS_SWEEP4, as vec4s and single texels.
-vec4 fetch4(bool scratch, int i) { return FROM_SCRATCH == 1 ? texelFetch(sRead4, i >> 2) : texelFetch(uRead4, i >> 2); }
-float fetch1(bool scratch, int i) { return FROM_SCRATCH == 1 ? texelFetch(sRead, i).x : texelFetch(uRead, i).x; }
-
 
 // HEIGHTS_SWEEP4: both colours of a sweep in one pass, src → dst, with the same sums in the same
 // order as coupling() (a pair that is missing adds exactly 0), so the same bits as two
@@ -167,9 +174,9 @@ struct SweepBlock {
 Taps srcTaps(SweepBlock b, int y) {
   const int row = b.fo + y * b.fw;
   Taps t;
-  t.c = fetch4(false, row + b.x0);
-  t.l = b.xl >= 0 ? fetch1(false, row + b.xl) : 0.0;
-  t.r = b.xr >= 0 ? fetch1(false, row + b.xr) : 0.0;
+  t.c = source4(row + b.x0);
+  t.l = b.xl >= 0 ? source1(row + b.xl) : 0.0;
+  t.r = b.xr >= 0 ? source1(row + b.xr) : 0.0;
   return t;
 }
 
@@ -221,12 +228,12 @@ Taps redRow(SweepBlock b, int y, int up, int down, Taps above, Taps here, Taps b
   const float cd = down >= 0 ? axisCoupling(b.fay, y, down, true) : 0.0;
   t.l = here.l;
   if (b.xl >= 0 && ((b.xl + y) & 1) == 0) {
-    const float farL = b.xll >= 0 ? fetch1(false, row + b.xll) : 0.0;
+    const float farL = b.xll >= 0 ? source1(row + b.xll) : 0.0;
     t.l = relax1(b.cll, farL, b.clr, here.c.x, cu, above.l, cd, below.l, texelFetch(fRead, row + b.xl).x, here.l);
   }
   t.r = here.r;
   if (b.xr >= 0 && ((b.xr + y) & 1) == 0) {
-    const float farR = b.xrr >= 0 ? fetch1(false, row + b.xrr) : 0.0;
+    const float farR = b.xrr >= 0 ? source1(row + b.xrr) : 0.0;
     t.r = relax1(b.crl, here.c.w, b.crr, farR, cu, above.r, cd, below.r, texelFetch(fRead, row + b.xr).x, here.r);
   }
   return t;
@@ -334,7 +341,8 @@ void prolongOne(int x, int y, int fo, int fw, int co, int cw, Axis fax, Axis fay
   float top = a + tx * (b - a), bottom = c + tx * (d - c);
   float v = top + ty * (bottom - top);
   int i = fo + y * fw + x;
-  imageStore(U, i, vec4(texelFetch(uRead, i).x + v));
+  if (FROM_SCRATCH == 1) imageStore(S, i, vec4(source1(i) + v));
+  else imageStore(U, i, vec4(source1(i) + v));
 }
 
 // Coarse texels (2k, y) and (2k + 1, y) from fine columns 4k … 4k+3 of rows 2y, 2y+1. Inside the
@@ -352,15 +360,15 @@ void restrict4(int k, int y, int fo, int fw, int fh, int co, int cw, Axis fax, A
   const float cy = 1.0 / float(1 << fay.shift) / float(1 << fay.shift);
   const float a = axisWidth(fax, x0) * axisWidth(fay, fy);
   vec4 rows[4]; // fine rows fy − 1 … fy + 2
-  for (int r = 0; r < 4; ++r) rows[r] = texelFetch(uRead4, (fo + (fy - 1 + r) * fw + x0) >> 2);
+  for (int r = 0; r < 4; ++r) rows[r] = source4(fo + (fy - 1 + r) * fw + x0);
   vec4 res[2];
   for (int r = 0; r < 2; ++r) {
     const int row = fo + (fy + r) * fw;
     vec4 f = texelFetch(fRead4, (row + x0) >> 2);
     if (p.flag == 1u) {
       vec4 here = rows[r + 1];
-      vec4 left = vec4(texelFetch(uRead, row + x0 - 1).x, here.xyz);
-      vec4 right = vec4(here.yzw, texelFetch(uRead, row + x0 + 4).x);
+      vec4 left = vec4(source1(row + x0 - 1), here.xyz);
+      vec4 right = vec4(here.yzw, source1(row + x0 + 4));
       vec4 lu = cx * (here - left);
       lu += cx * (here - right);
       lu += cy * (here - rows[r]);
@@ -421,7 +429,7 @@ void prolong4(int k, int row0, int fo, int fw, int fh, int co, int cw, Axis fax,
     vec4 top = a0 + t * (a1 - a0), bottom = b0 + t * (b1 - b0);
     vec4 v = top + ty * (bottom - top);
     const int i4 = (fo + y * fw + x0) >> 2;
-    imageStore(uWrite4, i4, texelFetch(uRead4, i4) + v);
+    storeSource4(i4, source4(4 * i4) + v);
   }
 }
 

@@ -65,7 +65,8 @@ TEST(HeightsCpu, RoundTripThroughA16BitNormalMap) {
 // the range RMS (3·10⁻⁵; 10⁻⁴ at most), a tenth of the discretisation's own error on 12-texel
 // detail: with full multigrid alone (powers of two, repeat) as with one V-cycle after it (clamp,
 // odd sizes: there under 10⁻⁵). One-texel strips, whose coarse levels resolve 12-texel waves
-// worst, are held to 2.5·10⁻⁴ RMS.
+// worst, are held to 2.5·10⁻⁴ RMS (level 0's single sweep each way leaves a 64-texel strip's
+// residual at 3.1·10⁻³, against 2.4·10⁻³ with two, and its heights within 2.3·10⁻⁴).
 TEST(HeightsCpu, ConvergesToTheLeastSquaresSolution) {
   const int sizes[][2] = {{256, 256}, {512, 128}, {301, 157}, {64, 1}, {1, 40}, {2, 3}};
   for (auto [w, h] : sizes)
@@ -83,7 +84,7 @@ TEST(HeightsCpu, ConvergesToTheLeastSquaresSolution) {
       std::printf("%dx%d %s: residual %.2g, change with 20 more cycles %.2g of range RMS, %.2g at most\n", w, h,
                   toString(wrap), residual, e.rms / range, e.max / range);
       const bool strip = w == 1 || h == 1;
-      EXPECT_LE(residual, strip ? 3e-3 : 6e-4) << w << "x" << h << " " << toString(wrap);
+      EXPECT_LE(residual, strip ? 4e-3 : 6e-4) << w << "x" << h << " " << toString(wrap);
       EXPECT_LE(e.rms, (strip ? 2.5e-4 : 3e-5) * e.range + 1e-7) << w << "x" << h << " " << toString(wrap);
       EXPECT_LE(e.max, (strip ? 6e-4 : 1e-4) * e.range + 1e-7) << w << "x" << h << " " << toString(wrap);
     }

@@ -83,9 +83,10 @@ void benchHeights(const BenchHeightsOptions& o) {
     double sweep = o.size % 4 == 0 ? step(HeightsStep::Sweep) : NAN;
     double restrict = step(HeightsStep::Restrict), prolong = step(HeightsStep::Prolong);
     double interpolate = step(HeightsStep::Interpolate);
-    std::printf("device: %s\nheights %dx%d, repeat: full multigrid + %d V(%d,%d)-cycles, %zu levels, %d dispatches\n",
+    std::printf("device: %s\nheights %dx%d, repeat: full multigrid + %d V-cycles, V(%d,%d) on level 0 and "
+                "V(%d,%d) below, %zu levels, %d dispatches\n",
                 ctx.deviceName.c_str(), o.size, o.size, multigridVCycles(schedule, o.size, o.size, Wrap::Repeat),
-                schedule.preSmooth, schedule.postSmooth,
+                schedule.finestPreSmooth, schedule.finestPostSmooth, schedule.preSmooth, schedule.postSmooth,
                 solve.levels.size(), dispatches);
     std::printf("  gpu solve %.1f ms (median of %d); at level 0: sweep %.2f ms, residual + restriction %.2f ms, "
                 "prolongation %.2f ms, cubic interpolation %.2f ms\n",

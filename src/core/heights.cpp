@@ -289,11 +289,11 @@ struct Solver {
   }
   void vCycle(int l) {
     if (l + 1 == int(levels.size())) return; // 1×1: no pairs, nothing to solve
-    smooth(l, schedule.preSmooth);
+    smooth(l, schedule.pre(l));
     restrictDown(levels[l], levels[l + 1], at(u, l), at(f, l), at(u, l + 1), at(f, l + 1), true, wrap);
     vCycle(l + 1);
     prolongUp(levels[l + 1], levels[l], at(u, l + 1), at(u, l), wrap);
-    smooth(l, schedule.postSmooth);
+    smooth(l, schedule.post(l));
   }
   void fullMultigrid(int vCycles) {
     const int last = int(levels.size()) - 1;

@@ -60,12 +60,20 @@ struct MultigridLevel {
 std::vector<MultigridLevel> multigridLevels(int width, int height);
 size_t multigridTexels(const std::vector<MultigridLevel>& levels); // total over all levels
 
-// Smoothing sweeps before / after the coarse correction, and V-cycles after full multigrid:
-// enough that the algebraic error of an image is within two 16-bit output steps RMS, a tenth of
-// the discretisation's own error on fine detail (HeightsCpu.ConvergesToTheLeastSquaresSolution
-// measures it). vCycles < 0: as the problem needs (multigridVCycles).
+// Smoothing sweeps before / after the coarse correction (on level 0 and on the coarser levels),
+// and V-cycles after full multigrid: enough that the algebraic error of an image is within two
+// 16-bit output steps RMS, a tenth of the discretisation's own error on fine detail
+// (HeightsCpu.ConvergesToTheLeastSquaresSolution measures it). Level 0 takes one sweep each way:
+// it costs three quarters of the whole solve, and a second pair there changes the answer by less
+// than the coarse levels' own error (on 12-texel waves at 1024², 1.1·10⁻⁵ of the range RMS with
+// two pairs, 0.9·10⁻⁵ with one), where one pair fewer on every level leaves 6·10⁻⁵.
+// vCycles < 0: as the problem needs (multigridVCycles).
 struct MultigridSchedule {
-  int preSmooth = 2, postSmooth = 2, vCycles = -1;
+  int preSmooth = 2, postSmooth = 2;
+  int finestPreSmooth = 1, finestPostSmooth = 1;
+  int vCycles = -1;
+  int pre(int level) const { return level == 0 ? finestPreSmooth : preSmooth; }
+  int post(int level) const { return level == 0 ? finestPostSmooth : postSmooth; }
 };
 
 // The V-cycles after full multigrid that `schedule` asks for on a width × height problem. As the

@@ -62,8 +62,7 @@ struct Recorder {
     p.imageHeight = uint32_t(solve.height);
     return p;
   }
-  void dispatch(int kernel, const shader::HeightsParams& p, int width, int height) {
-    const int fromScratch = kernel == HEIGHTS_SWEEP4 ? int(p.flag) : 0;
+  void dispatch(int kernel, const shader::HeightsParams& p, int width, int height, int fromScratch = 0) {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelineFor(ctx, pass, kernel, solve.wrap, fromScratch));
     vkCmdPushConstants(cmd, pass.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(p), &p);
     vkCmdDispatch(cmd, uint32_t((width + HEIGHTS_GROUP_X - 1) / HEIGHTS_GROUP_X), uint32_t(height), 1);
@@ -84,8 +83,7 @@ struct Recorder {
   void wholeSweep(int l, uint32_t fromScratch) {
     const MultigridLevel& level = solve.levels[l];
     shader::HeightsParams p = params(l, l + 1 < int(solve.levels.size()) ? l + 1 : l);
-    p.flag = fromScratch;
-    dispatch(HEIGHTS_SWEEP4, p, level.width / 4, (level.height + HEIGHTS_ROWS - 1) / HEIGHTS_ROWS);
+    dispatch(HEIGHTS_SWEEP4, p, level.width / 4, (level.height + HEIGHTS_ROWS - 1) / HEIGHTS_ROWS, int(fromScratch));
   }
   void smooth(int l, int sweeps) {
     int s = 0;
@@ -101,19 +99,20 @@ struct Recorder {
       halfSweep(l, 1);
     }
   }
-  // The 4-wide kernels where the fine rows are whole vec4s.
-  void restrictDown(int l, bool residual) {
+  // The 4-wide kernels where the fine rows are whole vec4s (only those can find u in scratch).
+  void restrictDown(int l, bool residual, bool inScratch = false) {
     shader::HeightsParams p = params(l, l + 1);
     p.flag = residual ? 1 : 0;
     const MultigridLevel& coarse = solve.levels[l + 1];
-    if (solve.levels[l].width % 4 == 0) dispatch(HEIGHTS_RESTRICT4, p, (coarse.width + 1) / 2, coarse.height);
+    if (solve.levels[l].width % 4 == 0)
+      dispatch(HEIGHTS_RESTRICT4, p, (coarse.width + 1) / 2, coarse.height, int(inScratch));
     else dispatch(HEIGHTS_RESTRICT, p, coarse.width, coarse.height);
   }
-  void prolongUp(int l) {
+  void prolongUp(int l, bool inScratch = false) {
     shader::HeightsParams p = params(l, l + 1);
     const MultigridLevel& fine = solve.levels[l];
     if (fine.width % 4 == 0)
-      dispatch(HEIGHTS_PROLONG4, p, fine.width / 4, (fine.height + HEIGHTS_ROWS - 1) / HEIGHTS_ROWS);
+      dispatch(HEIGHTS_PROLONG4, p, fine.width / 4, (fine.height + HEIGHTS_ROWS - 1) / HEIGHTS_ROWS, int(inScratch));
     else dispatch(HEIGHTS_PROLONG, p, fine.width, fine.height);
   }
   void interpolateUp(int l) {
@@ -122,11 +121,18 @@ struct Recorder {
   }
   void vCycle(int l) {
     if (l + 1 == int(solve.levels.size())) return;
-    smooth(l, schedule.preSmooth);
-    restrictDown(l, true);
+    const int pre = schedule.pre(l), post = schedule.post(l);
+    // An odd sweep before the correction, on a level of whole vec4s, is one pass that leaves u in
+    // scratch: the residual is taken and the correction added there, and the first sweep after
+    // brings u back (level 0's one sweep each way: two passes, not four half-sweeps).
+    const bool viaScratch = solve.levels[l].width % 4 == 0 && pre % 2 == 1 && post >= 1;
+    smooth(l, viaScratch ? pre - 1 : pre);
+    if (viaScratch) wholeSweep(l, 0);
+    restrictDown(l, true, viaScratch);
     vCycle(l + 1);
-    prolongUp(l);
-    smooth(l, schedule.postSmooth);
+    prolongUp(l, viaScratch);
+    if (viaScratch) wholeSweep(l, 1);
+    smooth(l, viaScratch ? post - 1 : post);
   }
   void fullMultigrid() {
     const int last = int(solve.levels.size()) - 1;
