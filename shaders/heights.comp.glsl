@@ -161,6 +161,7 @@ void coarseTap(Axis fine, Axis coarse, int i, out int i0, out int i1, out float 
 struct Taps {
   vec4 c;     // columns x0 … x0+3
   float l, r; // the taps left of x0 and right of x0+3 (0 where there is none)
+  vec4 f;     // f of the four columns: read once a row, for the red update and the black one
 };
 
 struct SweepBlock {
@@ -177,10 +178,11 @@ Taps srcTaps(SweepBlock b, int y) {
   t.c = source4(row + b.x0);
   t.l = b.xl >= 0 ? source1(row + b.xl) : 0.0;
   t.r = b.xr >= 0 ? source1(row + b.xr) : 0.0;
+  t.f = texelFetch(fRead4, (row + b.x0) >> 2);
   return t;
 }
 
-const Taps kNoTaps = Taps(vec4(0.0), 0.0, 0.0);
+const Taps kNoTaps = Taps(vec4(0.0), 0.0, 0.0, vec4(0.0));
 
 // One texel's Gauss–Seidel value from its four neighbours, in coupling()'s order; `keep` where
 // it has no pairs.
@@ -213,7 +215,7 @@ vec4 relaxColumns(SweepBlock b, int y, int up, int down, Taps above, Taps here, 
   degree += cu;
   sum += cd * below.c;
   degree += cd;
-  vec4 updated = (sum + texelFetch(fRead4, (b.fo + y * b.fw + b.x0) >> 2)) / degree;
+  vec4 updated = (sum + here.f) / degree;
   bvec4 mine = equal((uvec4(0u, 1u, 2u, 3u) + uint(y)) & 1u, uvec4(colour));
   return mix(here.c, updated, bvec4(mine.x && degree.x > 0.0, mine.y && degree.y > 0.0, mine.z && degree.z > 0.0,
                                     mine.w && degree.w > 0.0));
@@ -223,6 +225,7 @@ vec4 relaxColumns(SweepBlock b, int y, int up, int down, Taps above, Taps here, 
 Taps redRow(SweepBlock b, int y, int up, int down, Taps above, Taps here, Taps below) {
   Taps t;
   t.c = relaxColumns(b, y, up, down, above, here, below, 0u);
+  t.f = here.f;
   const int row = b.fo + y * b.fw;
   const float cu = up >= 0 ? axisCoupling(b.fay, y, up, false) : 0.0;
   const float cd = down >= 0 ? axisCoupling(b.fay, y, down, true) : 0.0;
