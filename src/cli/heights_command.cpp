@@ -6,6 +6,7 @@
 #include "core/heights.h"
 #include "core/image_io.h"
 #include "core/normalmap_io.h"
+#include "core/scope_exit.h"
 #include "gpu/heights_pass.h"
 
 #include <tbb/blocked_range.h>
@@ -14,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <future>
 #include <map>
 #include <memory>
@@ -61,23 +63,28 @@ void writeHeights(const std::string& path, int width, int height, const float* u
   writer.commit();
 }
 
-// The device, the pass and its compiled pipelines, made on another thread while the image decodes.
+// The GPU side, made on another thread while the image decodes: the device and the pass, then,
+// once the decoder knows the size, the solve (whose mapped f the decoder writes into), then the
+// compiled pipelines.
 struct GpuReady {
   GpuSession session;
   HeightsPass pass;
-  GpuReady(const DeviceOptions& device, Wrap wrap) : session(device, false) {
-    createHeightsPass(session.ctx(), pass);
-    warmHeightsPipelines(session.ctx(), pass, wrap);
-  }
+  HeightsSolve solve;
+  explicit GpuReady(const DeviceOptions& device) : session(device, false) { createHeightsPass(session.ctx(), pass); }
   ~GpuReady() {
-    if (pass.layout != VK_NULL_HANDLE) destroyHeightsPass(session.ctx(), pass);
+    if (pass.layout == VK_NULL_HANDLE) return; // finished
+    destroyHeightsSolve(session.ctx(), pass, solve);
+    destroyHeightsPass(session.ctx(), pass);
   }
   // Destroys everything, then reports validation errors (GpuSession::finish).
   void finish() {
+    destroyHeightsSolve(session.ctx(), pass, solve);
     destroyHeightsPass(session.ctx(), pass);
     session.finish();
   }
 };
+
+std::runtime_error withCpuHint(const DeviceLimitError& e) { return std::runtime_error(std::string(e.what()) + "; use --cpu"); }
 
 } // namespace
 
@@ -85,10 +92,41 @@ HeightsTimes runHeights(const HeightsOptions& o, bool quiet) {
   HeightsTimes times;
   auto start = Clock::now();
   checkOutputPath(o.output); // fail before any work
+
+  // The decoder hands the GPU thread the size and waits for the mapped f to write into. Should
+  // the decoding fail first, the size promise goes (see `unblock`) and the GPU thread stops.
+  auto size = std::make_unique<std::promise<std::pair<int, int>>>();
+  std::promise<float*> mappedF;
+  std::future<float*> mappedFReady = mappedF.get_future();
   std::future<std::unique_ptr<GpuReady>> gpu;
-  if (!o.cpu) gpu = std::async(std::launch::async, [&] { return std::make_unique<GpuReady>(o.device, o.wrap); });
+  if (!o.cpu)
+    gpu = std::async(std::launch::async, [&, sized = size->get_future()]() mutable {
+      std::unique_ptr<GpuReady> ready;
+      try {
+        ready = std::make_unique<GpuReady>(o.device);
+        const auto [w, h] = sized.get();
+        createHeightsSolve(ready->session.ctx(), ready->pass, ready->solve, w, h, o.wrap);
+        mappedF.set_value(static_cast<float*>(ready->solve.f.mapped));
+      } catch (...) {
+        mappedF.set_exception(std::current_exception());
+        throw;
+      }
+      warmHeightsPipelines(ready->session.ctx(), ready->pass, o.wrap);
+      return ready;
+    });
+  ScopeExit unblock([&] { size.reset(); }); // before `gpu` waits for its thread
+  std::function<float*(int, int)> destination;
+  if (!o.cpu)
+    destination = [&](int w, int h) {
+      size->set_value({w, h});
+      try {
+        return mappedFReady.get();
+      } catch (const DeviceLimitError& e) {
+        throw withCpuHint(e);
+      }
+    };
   const PoissonProblem problem = foldingLibraryStderr(
-      [&] { return readNormalMapRhs(o.input, o.strength, o.convention, o.wrap, o.limits); });
+      [&] { return readNormalMapRhs(o.input, o.strength, o.convention, o.wrap, o.limits, destination); });
   const int width = problem.width, height = problem.height;
   auto decoded = Clock::now();
   times.decodeMs = msBetween(start, decoded);
@@ -114,11 +152,7 @@ HeightsTimes runHeights(const HeightsOptions& o, bool quiet) {
   } else {
     std::unique_ptr<GpuReady> ready = gpu.get();
     HeightsStats stats;
-    try {
-      integrateHeightsGpu(ready->session.ctx(), ready->pass, problem.f.data(), width, height, o.wrap, write, &stats);
-    } catch (const DeviceLimitError& e) {
-      throw std::runtime_error(std::string(e.what()) + "; use --cpu");
-    }
+    solveHeightsGpu(ready->session.ctx(), ready->pass, ready->solve, write, &stats);
     times.solveMs = stats.solveMs;
     times.uploadMs = stats.uploadMs;
     ready->finish();

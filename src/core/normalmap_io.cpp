@@ -112,8 +112,9 @@ void decodeGradients(const std::string& path, float strength, Convention convent
 } // namespace
 
 PoissonProblem readNormalMapRhs(const std::string& path, float strength, Convention convention, Wrap wrap,
-                                const DecodeLimits& limits) {
+                                const DecodeLimits& limits, const std::function<float*(int, int)>& destination) {
   PoissonProblem problem;
+  float* f = nullptr;
   int w = 0, h = 0;
   // A window of gradient rows: the last two rows of the band before, then this band's. Row r's f
   // needs gx of r and gy of r − 1, r, r + 1, so each band completes f up to its second-to-last
@@ -128,7 +129,8 @@ PoissonProblem readNormalMapRhs(const std::string& path, float strength, Convent
       [&](int width, int height) {
         w = width;
         h = height;
-        problem = {w, h, largeVector<float>(size_t(w) * size_t(h))};
+        problem = {w, h, destination ? std::vector<float>() : largeVector<float>(size_t(w) * size_t(h))};
+        f = destination ? destination(w, h) : problem.f.data();
       },
       [&](int y0, int y1) {
         // Keep rows y0 − 2 and y0 − 1 (those there are) at the front, then room for the band.
@@ -147,7 +149,7 @@ PoissonProblem readNormalMapRhs(const std::string& path, float strength, Convent
         for (int r = y0; r < std::min(y1, 2); ++r) // rows 0 and 1, from one band or two
           firstGy.insert(firstGy.end(), gyRow(r), gyRow(r) + w);
         tbb::parallel_for(std::max(y0 - 1, 1), y1 - 1, [&](int r) {
-          poissonRhsRow(w, wrap, gxRow(r), gyRow(r - 1), gyRow(r), gyRow(r + 1), problem.f.data() + size_t(r) * w);
+          poissonRhsRow(w, wrap, gxRow(r), gyRow(r - 1), gyRow(r), gyRow(r + 1), f + size_t(r) * w);
         });
       });
   // Rows 0 and h − 1: their pairs as poissonRhs makes them (none across the edge with clamp; none
@@ -157,10 +159,10 @@ PoissonProblem readNormalMapRhs(const std::string& path, float strength, Convent
   if (h > 1) {
     const float* last = gyRow(h - 1);
     poissonRhsRow(w, wrap, gxRow(h - 1), gyRow(h - 2), last, repeat ? firstGy.data() : nullptr,
-                  problem.f.data() + size_t(h - 1) * w);
-    poissonRhsRow(w, wrap, firstGx.data(), repeat ? last : nullptr, firstGy.data(), row1, problem.f.data());
+                  f + size_t(h - 1) * w);
+    poissonRhsRow(w, wrap, firstGx.data(), repeat ? last : nullptr, firstGy.data(), row1, f);
   } else {
-    poissonRhsRow(w, wrap, firstGx.data(), nullptr, firstGy.data(), nullptr, problem.f.data());
+    poissonRhsRow(w, wrap, firstGx.data(), nullptr, firstGy.data(), nullptr, f);
   }
   return problem;
 }

@@ -4,6 +4,8 @@
 #include "core/heights.h"
 #include "core/image_io.h"
 
+#include <functional>
+
 #include <string>
 
 namespace vkdemo {
@@ -18,12 +20,14 @@ constexpr float kNormalLengthTolerance = 0.25f;
 constexpr double kMaxOffUnitFraction = 0.01;
 // The image's heights problem: f = poissonRhs of those gradients (bit for bit), made band by band
 // as the image decodes, so the gradients are never held whole (half the memory, and no pass over
-// them after the decoding).
+// them after the decoding). Into problem.f, or, given `destination`, into the width × height
+// floats it returns once the size is known (mapped GPU memory: no copy; problem.f stays empty).
 struct PoissonProblem {
   int width = 0, height = 0;
   std::vector<float> f;
 };
 PoissonProblem readNormalMapRhs(const std::string& path, float strength, Convention convention, Wrap wrap,
-                                const DecodeLimits& limits = {});
+                                const DecodeLimits& limits = {},
+                                const std::function<float*(int width, int height)>& destination = {});
 
 } // namespace vkdemo

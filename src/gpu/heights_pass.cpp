@@ -6,9 +6,6 @@
 #include "heights.h"
 #include "shared.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include <chrono>
 #include <cstring>
 #include <stdexcept>
@@ -269,23 +266,14 @@ void warmHeightsPipelines(const Context& ctx, HeightsPass& pass, Wrap wrap) {
   integrateHeightsGpu(ctx, pass, flat, wrap);
 }
 
-namespace {
-
-// Both forms of the GPU path: `fill` writes f into the mapped buffer.
-void solveOnGpu(const Context& ctx, HeightsPass& pass, int width, int height, Wrap wrap,
-                const std::function<void(float* f)>& fill, const std::function<void(const float* u)>& use,
-                HeightsStats* stats, const MultigridSchedule& schedule) {
-  HeightsSolve solve;
+void solveHeightsGpu(const Context& ctx, HeightsPass& pass, const HeightsSolve& solve,
+                     const std::function<void(const float* u)>& use, HeightsStats* stats,
+                     const MultigridSchedule& schedule) {
   GpuTimer timer;
-  ScopeExit release([&] {
-    destroyGpuTimer(ctx, timer);
-    destroyHeightsSolve(ctx, pass, solve);
-  });
-  createHeightsSolve(ctx, pass, solve, width, height, wrap);
+  ScopeExit release([&] { destroyGpuTimer(ctx, timer); });
   createGpuTimer(ctx, timer, 1);
   HeightsStats local;
   auto t0 = std::chrono::steady_clock::now();
-  fill(static_cast<float*>(solve.f.mapped));
   flushBuffer(ctx, solve.f);
   local.uploadMs = msSince(t0);
 
@@ -304,28 +292,17 @@ void solveOnGpu(const Context& ctx, HeightsPass& pass, int width, int height, Wr
   if (stats) *stats = local;
 }
 
-} // namespace
-
 void integrateHeightsGpu(const Context& ctx, HeightsPass& pass, const GradientField& g, Wrap wrap,
                          const std::function<void(const float* u)>& use, HeightsStats* stats,
                          const MultigridSchedule& schedule) {
-  solveOnGpu(
-      ctx, pass, g.width, g.height, wrap, [&](float* f) { poissonRhs(g, wrap, f); }, use, stats, schedule);
-}
-
-void integrateHeightsGpu(const Context& ctx, HeightsPass& pass, const float* f, int width, int height, Wrap wrap,
-                         const std::function<void(const float* u)>& use, HeightsStats* stats,
-                         const MultigridSchedule& schedule) {
-  const size_t n = size_t(width) * size_t(height);
-  solveOnGpu(
-      ctx, pass, width, height, wrap,
-      [&](float* mapped) {
-        // In parallel: one core copies ~5 GB/s, so 64 MB takes ~13 ms alone.
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, n, size_t(1) << 20), [&](const tbb::blocked_range<size_t>& r) {
-          std::copy(f + r.begin(), f + r.end(), mapped + r.begin());
-        });
-      },
-      use, stats, schedule);
+  HeightsSolve solve;
+  ScopeExit release([&] { destroyHeightsSolve(ctx, pass, solve); });
+  createHeightsSolve(ctx, pass, solve, g.width, g.height, wrap);
+  auto t0 = std::chrono::steady_clock::now();
+  poissonRhs(g, wrap, static_cast<float*>(solve.f.mapped));
+  const double rhsMs = msSince(t0);
+  solveHeightsGpu(ctx, pass, solve, use, stats, schedule);
+  if (stats) stats->uploadMs += rhsMs;
 }
 
 std::vector<float> integrateHeightsGpu(const Context& ctx, HeightsPass& pass, const GradientField& g, Wrap wrap,

@@ -65,17 +65,18 @@ struct HeightsStats {
   int dispatches = 0;
 };
 
+// Flushes f (level 0, written by the caller into solve.f's mapped memory), records and runs the
+// solve, and hands level 0 of u (mean not removed) to `use` where it lies in mapped memory, so
+// that a caller that only scales and writes it needs no copy.
+void solveHeightsGpu(const Context& ctx, HeightsPass& pass, const HeightsSolve& solve,
+                     const std::function<void(const float* u)>& use, HeightsStats* stats = nullptr,
+                     const MultigridSchedule& schedule = {});
+
 // The whole GPU path: gradients → f (on the host, as the reference) → u, mean removed.
 std::vector<float> integrateHeightsGpu(const Context& ctx, HeightsPass& pass, const GradientField& g, Wrap wrap,
                                        HeightsStats* stats = nullptr, const MultigridSchedule& schedule = {});
-// The same, handing level 0 of u (g.width × g.height floats, mean not removed) to `use` where it
-// lies in mapped memory, so that a caller that only scales and writes it needs no copy.
+// The same, handing u to `use` as solveHeightsGpu does.
 void integrateHeightsGpu(const Context& ctx, HeightsPass& pass, const GradientField& g, Wrap wrap,
-                         const std::function<void(const float* u)>& use, HeightsStats* stats = nullptr,
-                         const MultigridSchedule& schedule = {});
-// The same from the right-hand side f (width × height floats, poissonRhs's), copied into mapped
-// memory: for a reader that makes f as it decodes (readNormalMapRhs).
-void integrateHeightsGpu(const Context& ctx, HeightsPass& pass, const float* f, int width, int height, Wrap wrap,
                          const std::function<void(const float* u)>& use, HeightsStats* stats = nullptr,
                          const MultigridSchedule& schedule = {});
 
