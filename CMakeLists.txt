@@ -8,6 +8,10 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 # Vulkan structs are initialised as {sType} and filled field by field: the warning would fire on each.
 add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
+# Nothing reads errno after a maths call or tests the floating-point exception flags: without
+# them, std::sqrt needs no branch and GCC may compute both sides of a select, so the CPU loops over
+# texels (normal-map decoding, the heights' quantisation) vectorise. No result changes.
+add_compile_options(-fno-math-errno -fno-trapping-math)
 # Release builds keep assert() alive too: VK_CHECK never depends on it, but tests read better with it.
 string(REPLACE "-DNDEBUG" "" CMAKE_CXX_FLAGS_RELEASE "${CMAKE_CXX_FLAGS_RELEASE}")
 

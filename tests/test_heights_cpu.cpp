@@ -90,6 +90,34 @@ TEST(HeightsCpu, ConvergesToTheLeastSquaresSolution) {
     }
 }
 
+// A height file's samples are the heights scaled by the span to [0, 1], rounded to the nearest
+// step (not truncated: that would lower the relief by half a step on average), and clamped.
+TEST(HeightsCpu, HeightFileSamplesRoundToTheNearestStep) {
+  const double low = -3.0, range = 2.0;
+  const HeightSpan span{low, range, 1.0 / range};
+  auto check = [&](auto zero, int steps) {
+    using Sample = decltype(zero);
+    std::vector<float> u;
+    std::vector<int> expected;
+    for (int k : {0, 1, 2, steps / 3, steps / 2 + 1, steps - 2, steps - 1, steps})
+      for (double d : {-0.45, -0.2, 0.0, 0.2, 0.45}) {
+        if (k + d < 0 || k + d > steps) continue;
+        u.push_back(float(low + range * (k + d) / steps));
+        expected.push_back(k);
+      }
+    u.push_back(float(low - 0.5)), expected.push_back(0);               // below the span
+    u.push_back(float(low + range + 0.5)), expected.push_back(steps); // above it
+    std::vector<Sample> out(u.size());
+    quantiseHeights(u.data(), out.data(), u.size(), span);
+    for (size_t i = 0; i < u.size(); ++i) EXPECT_EQ(int(out[i]), expected[i]) << "u = " << u[i] << ", " << steps << " steps";
+  };
+  check(uint16_t(0), 65535);
+  check(uint8_t(0), 255);
+  std::vector<float> u = {-3.0f, -2.5f, -1.0f, 5.0f}, out(4);
+  quantiseHeights(u.data(), out.data(), u.size(), span);
+  EXPECT_EQ(out, (std::vector<float>{0.0f, 0.25f, 1.0f, 1.0f}));
+}
+
 // Waves as long as the image: the heights are hundreds of times their Laplacian, so a residual
 // taken as Σ c·u_a − Σ c·u_b loses its digits to cancellation, and the coarse levels solve for
 // that noise (5–6·10⁻⁶ of the range here, 10⁻⁴ at 4096²). Differences first (laplacian() in

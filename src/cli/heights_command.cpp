@@ -9,9 +9,6 @@
 #include "core/scope_exit.h"
 #include "gpu/heights_pass.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -41,22 +38,17 @@ void writeHeights(const std::string& path, int width, int height, const float* u
     const int y1 = std::min(height, y0 + band);
     const float* src = u + size_t(y0) * width;
     const size_t count = size_t(y1 - y0) * width;
-    auto each = [&](auto&& f) {
-      tbb::parallel_for(tbb::blocked_range<size_t>(0, count, 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
-        for (size_t i = r.begin(); i < r.end(); ++i) f(i, normalisedHeight(src[i], span));
-      });
-    };
     if (type == OIIO::TypeDesc::FLOAT) {
       scaled.resize(count);
-      each([&](size_t i, float h) { scaled[i] = h; });
+      quantiseHeights(src, scaled.data(), count, span);
       writer.writeRows(y0, y1, scaled.data(), sizeof(float));
     } else if (type == OIIO::TypeDesc::UINT16) {
       wide.resize(count);
-      each([&](size_t i, float h) { wide[i] = uint16_t(std::floor(h * 65535.0f + 0.5f)); });
+      quantiseHeights(src, wide.data(), count, span);
       writer.writeRows(y0, y1, wide.data(), sizeof(uint16_t));
     } else {
       narrow.resize(count);
-      each([&](size_t i, float h) { narrow[i] = uint8_t(std::floor(h * 255.0f + 0.5f)); });
+      quantiseHeights(src, narrow.data(), count, span);
       writer.writeRows(y0, y1, narrow.data(), sizeof(uint8_t));
     }
   }

@@ -6,7 +6,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <stdexcept>
+#include <type_traits>
 
 namespace vkdemo {
 namespace {
@@ -337,16 +340,24 @@ void removeMean(std::vector<float>& u) {
 
 void poissonRhsRow(int w, Wrap wrap, const float* gx, const float* gyUp, const float* gy, const float* gyDown,
                    float* f) {
-  for (int x = 0; x < w; ++x) {
+  // f = −Σ_b ĝ_ab, the mean gradient along each step a → b (y is up: the row above is +y), summed
+  // right, left, up, down. Only the two end texels need the wrap's neighbours; the rest is plain
+  // loops the compiler vectorises.
+  auto alongRow = [&](int x) {
     Neighbours n = neighbours(x, 0, w, 1, wrap); // left and right only: the rows come as arguments
-    // Σ_b ĝ_ab: the mean gradient along each step a → b (y is up: the row above is +y).
     float flux = 0;
     if (n.right >= 0) flux += 0.5f * (gx[x] + gx[n.right]);
     if (n.left >= 0) flux -= 0.5f * (gx[x] + gx[n.left]);
-    if (gyUp) flux += 0.5f * (gy[x] + gyUp[x]);
-    if (gyDown) flux -= 0.5f * (gy[x] + gyDown[x]);
-    f[x] = -flux;
-  }
+    return flux;
+  };
+  f[0] = alongRow(0);
+  for (int x = 1; x < w - 1; ++x) f[x] = 0.5f * (gx[x] + gx[x + 1]) - 0.5f * (gx[x] + gx[x - 1]);
+  if (w > 1) f[w - 1] = alongRow(w - 1);
+  if (gyUp)
+    for (int x = 0; x < w; ++x) f[x] += 0.5f * (gy[x] + gyUp[x]);
+  if (gyDown)
+    for (int x = 0; x < w; ++x) f[x] -= 0.5f * (gy[x] + gyDown[x]);
+  for (int x = 0; x < w; ++x) f[x] = -f[x];
 }
 
 void poissonRhs(const GradientField& g, Wrap wrap, float* f) {
@@ -427,5 +438,28 @@ HeightSpan heightSpan(const float* u, size_t n) {
   const double range = double(b.second) - double(b.first);
   return {double(b.first), range, range > 0 ? 1.0 / range : 0.0};
 }
+
+// 1024 texels at a time in two loops that GCC vectorises (it does not the two in one). The scaled
+// value is never negative, so truncating v + 0.5 rounds it.
+template <class Sample> void quantiseHeights(const float* u, Sample* out, size_t count, const HeightSpan& span) {
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, count, 1 << 16), [=](const tbb::blocked_range<size_t>& r) {
+    float scaled[1024];
+    for (size_t begin = r.begin(); begin < r.end(); begin += 1024) {
+      const size_t n = std::min<size_t>(1024, r.end() - begin);
+      const float* __restrict from = u + begin;
+      Sample* __restrict to = out + begin;
+      for (size_t i = 0; i < n; ++i) scaled[i] = normalisedHeight(from[i], span);
+      if constexpr (std::is_same_v<Sample, float>) {
+        std::copy(scaled, scaled + n, to);
+      } else {
+        constexpr float steps = float(std::numeric_limits<Sample>::max());
+        for (size_t i = 0; i < n; ++i) to[i] = Sample(scaled[i] * steps + 0.5f);
+      }
+    }
+  });
+}
+template void quantiseHeights(const float*, float*, size_t, const HeightSpan&);
+template void quantiseHeights(const float*, uint16_t*, size_t, const HeightSpan&);
+template void quantiseHeights(const float*, uint8_t*, size_t, const HeightSpan&);
 
 } // namespace vkdemo

@@ -13,6 +13,7 @@
 #pragma once
 #include "core/heightfield.h"
 
+#include <algorithm>
 #include <vector>
 
 namespace vkdemo {
@@ -103,8 +104,13 @@ struct HeightSpan {
 HeightSpan heightSpan(const float* u, size_t n);
 // u scaled to [0, 1] by `span`; 0 everywhere for a flat map.
 inline float normalisedHeight(float u, const HeightSpan& span) {
-  double t = (double(u) - span.low) * span.inverse;
-  return float(t < 0.0 ? 0.0 : t > 1.0 ? 1.0 : t);
+  // In float, clamped by min and max, so that the callers' loops vectorise (GCC does not for the
+  // double version); float's rounding here is 10⁻⁷ of the range, a 16-bit step is 1.5·10⁻⁵.
+  const float t = (u - float(span.low)) * float(span.inverse);
+  return std::min(1.0f, std::max(0.0f, t));
 }
+// u (count values) as samples of a height file: scaled to [0, 1] by `span`, then for uint8_t and
+// uint16_t rounded to the nearest of their steps (float: as scaled). On every core.
+template <class Sample> void quantiseHeights(const float* u, Sample* out, size_t count, const HeightSpan& span);
 
 } // namespace vkdemo

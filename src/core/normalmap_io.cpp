@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <functional>
 #include <utility>
@@ -59,10 +60,13 @@ void decodeGradients(const std::string& path, float strength, Convention convent
           for (int x = 0; x < w; ++x) {
             const float nx = 2.0f * c[3 * x] - 1.0f, ny = 2.0f * c[3 * x + 1] - 1.0f, nz = 2.0f * c[3 * x + 2] - 1.0f;
             const float l2 = nx * nx + ny * ny + nz * nz;
-            bad += !(std::isfinite(nx) && std::isfinite(ny) && std::isfinite(nz));
-            off += l2 < lo || l2 > hi;
-            // A zero vector is flat (its n_x = n_y = 0 give 0 over any non-zero denominator).
-            const float z = nz > 0.0f && nz * nz > minZ2 * l2 ? nz : l2 > 0.0f ? kMinNormalZ * std::sqrt(l2) : 1.0f;
+            // Counts by comparisons (|v| ≤ FLT_MAX is false for ±inf and NaN), not branches.
+            bad += !(std::fabs(nx) <= FLT_MAX) | !(std::fabs(ny) <= FLT_MAX) | !(std::fabs(nz) <= FLT_MAX);
+            off += (l2 < lo) | (l2 > hi);
+            // A zero vector is flat (its n_x = n_y = 0 give 0 over any non-zero denominator). Both
+            // sides are computed and one kept, so the loop has no branch.
+            const float horizon = l2 > 0.0f ? kMinNormalZ * std::sqrt(l2) : 1.0f;
+            const float z = (nz > 0.0f) & (nz * nz > minZ2 * l2) ? nz : horizon;
             const float k = -1.0f / (s * z);
             gx[x] = nx * k;
             gy[x] = sy * ny * k;
