@@ -151,6 +151,24 @@ void benchHeights(const BenchHeightsOptions& o) {
     h.cpu = true;
     print(" --cpu", runHeights(h, true));
   }
+  // As a user types them: whole processes, start to exit (the times above start once the process
+  // runs; these add its start, the Vulkan driver's loading and its exit, about the same for both).
+  std::vector<std::string> deviceArgs;
+  if (o.device.device >= 0) deviceArgs = {"--device", std::to_string(o.device.device)};
+  if (o.device.validate) deviceArgs.push_back("--validate");
+  auto command = [&](std::vector<std::string> args) {
+    args.insert(args.end(), deviceArgs.begin(), deviceArgs.end());
+    return timeCommand(args);
+  };
+  std::vector<double> normalsWall, heightsWall;
+  for (int r = 0; r < o.reps; ++r) {
+    normalsWall.push_back(command({"vkdemo", "normals", height, "-o", normal}));
+    heightsWall.push_back(command({"vkdemo", "heights", normal, "-o", back}));
+  }
+  const double nw = median(normalsWall), hw = median(heightsWall);
+  std::printf("  as typed (whole processes, start to exit, median of %d each): vkdemo normals %.0f ms, vkdemo heights "
+              "%.0f ms = %.2f x normals\n",
+              o.reps, nw, hw, hw / nw);
   std::filesystem::remove_all(dir);
 }
 
