@@ -51,7 +51,9 @@ void decodeGradients(const std::string& path, float strength, Convention convent
         constexpr float hi = (1.0f + kNormalLengthTolerance) * (1.0f + kNormalLengthTolerance);
         constexpr float minZ2 = kMinNormalZ * kMinNormalZ;
         const float s = strength, sy = greenSign;
-        const auto [gxRows, gyRows] = rowsAt(y0, y1);
+        const std::pair<float*, float*> destination = rowsAt(y0, y1);
+        float* const gxRows = destination.first;
+        float* const gyRows = destination.second;
         tbb::parallel_for(y0, y1, [&](int y) {
           const float* c = rows + size_t(y - y0) * size_t(w) * 3;
           float* gx = gxRows + size_t(y - y0) * size_t(w);
@@ -61,12 +63,12 @@ void decodeGradients(const std::string& path, float strength, Convention convent
             const float nx = 2.0f * c[3 * x] - 1.0f, ny = 2.0f * c[3 * x + 1] - 1.0f, nz = 2.0f * c[3 * x + 2] - 1.0f;
             const float l2 = nx * nx + ny * ny + nz * nz;
             // Counts by comparisons (|v| ≤ FLT_MAX is false for ±inf and NaN), not branches.
-            bad += !(std::fabs(nx) <= FLT_MAX) | !(std::fabs(ny) <= FLT_MAX) | !(std::fabs(nz) <= FLT_MAX);
-            off += (l2 < lo) | (l2 > hi);
+            bad += int(!(std::fabs(nx) <= FLT_MAX)) | int(!(std::fabs(ny) <= FLT_MAX)) | int(!(std::fabs(nz) <= FLT_MAX));
+            off += int(l2 < lo) | int(l2 > hi);
             // A zero vector is flat (its n_x = n_y = 0 give 0 over any non-zero denominator). Both
             // sides are computed and one kept, so the loop has no branch.
             const float horizon = l2 > 0.0f ? kMinNormalZ * std::sqrt(l2) : 1.0f;
-            const float z = (nz > 0.0f) & (nz * nz > minZ2 * l2) ? nz : horizon;
+            const float z = (int(nz > 0.0f) & int(nz * nz > minZ2 * l2)) ? nz : horizon;
             const float k = -1.0f / (s * z);
             gx[x] = nx * k;
             gy[x] = sy * ny * k;
