@@ -186,6 +186,21 @@ TEST(HostileImages, DpxIsRefusedBeforeItsReaderAllocates) {
     }
 }
 
+// OpenImageIO 2.4's GIF reader throws std::length_error from open() on this 33-byte file (found
+// by the fuzzer): it is reported as a damaged file, named, for heights and normal maps alike,
+// not as the bare "vector::_M_default_append" that reached the user before.
+TEST(HostileImages, ReaderExceptionsAreReportedAsDamagedFiles) {
+  TempDir dir;
+  const std::string input =
+      readWhole(std::string(VKDEMO_SOURCE_DIR) + "/tests/fuzz/image/corpus/gif-reader-throws-length-error");
+  writeBytes(dir.path("damaged.gif"), input.substr(1)); // the fuzzer's first byte picks the extension
+  for (const char* command : {"normals", "heights"}) {
+    FaultRun r = runVkdemoWith({command, dir.path("damaged.gif"), "-o", dir.path("out.png"), "--cpu"}, {.timeoutSeconds = 30});
+    expectOneLineFailure(r, "damaged.gif: damaged or unreadable image (its reader failed: ", "damaged.gif");
+    EXPECT_FALSE(std::filesystem::exists(dir.path("out.png"))) << command;
+  }
+}
+
 // `vkdemo heights` reads normal maps through the same checks and limits as `normals` reads heights.
 TEST(HostileImages, NormalMapsForHeightsAreCheckedBeforeDecoding) {
   TempDir dir;

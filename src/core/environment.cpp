@@ -45,7 +45,7 @@ EnvironmentImage makeSkyEnvironment(int width) {
 EnvironmentImage readEnvironment(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": no such file");
-  auto in = OIIO::ImageInput::open(path);
+  auto in = guardedRead(path, [&] { return OIIO::ImageInput::open(path); });
   if (!in) throw InputError(path + ": cannot read as an image (" + OIIO::geterror() + ")");
   const OIIO::ImageSpec& spec = in->spec();
   if (spec.width < 8 || spec.height < 4) throw InputError(path + ": too small for an environment (at least 8x4)");
@@ -59,7 +59,7 @@ EnvironmentImage readEnvironment(const std::string& path) {
   env.height = spec.height;
   const int nc = spec.nchannels;
   std::vector<float> pixels(size_t(spec.width) * spec.height * size_t(nc));
-  if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, pixels.data()))
+  if (!guardedRead(path, [&] { return in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, pixels.data()); }))
     throw InputError(path + ": cannot decode (" + in->geterror() + ")");
   env.rgba.resize(size_t(spec.width) * spec.height * 4);
   for (size_t i = 0, n = size_t(spec.width) * spec.height; i < n; ++i) {

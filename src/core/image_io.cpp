@@ -235,7 +235,7 @@ void readImageInBands(const std::string& path, const DecodeLimits& limits, uint6
                               png->bits() == 8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16);
     if (png->channels() == 2 || png->channels() == 4) pngSpec.alpha_channel = png->channels() - 1;
   } else {
-    in = OIIO::ImageInput::open(path);
+    in = guardedRead(path, [&] { return OIIO::ImageInput::open(path); });
     if (!in) throw InputError(path + ": cannot read as an image (" + oiioError("unknown format") + ")");
   }
   const OIIO::ImageSpec& spec = png ? pngSpec : in->spec();
@@ -303,9 +303,12 @@ void readImageInBands(const std::string& path, const DecodeLimits& limits, uint6
   }
   for (int y0 = 0; y0 < spec.height; y0 += int(rows)) {
     int y1 = int(std::min<uint64_t>(height, uint64_t(y0) + rows));
-    bool ok = tiled ? in->read_tiles(0, 0, spec.x, spec.x + spec.width, spec.y + y0, spec.y + y1, spec.z,
-                                     spec.z + std::max(1, spec.depth), 0, channels, OIIO::TypeDesc::FLOAT, buffer.data())
-                    : in->read_scanlines(0, 0, y0 + spec.y, y1 + spec.y, 0, 0, channels, OIIO::TypeDesc::FLOAT, buffer.data());
+    bool ok = guardedRead(path, [&] {
+      return tiled ? in->read_tiles(0, 0, spec.x, spec.x + spec.width, spec.y + y0, spec.y + y1, spec.z,
+                                    spec.z + std::max(1, spec.depth), 0, channels, OIIO::TypeDesc::FLOAT, buffer.data())
+                   : in->read_scanlines(0, 0, y0 + spec.y, y1 + spec.y, 0, 0, channels, OIIO::TypeDesc::FLOAT,
+                                        buffer.data());
+    });
     if (!ok) throw InputError(path + ": truncated or corrupt image data (" + oiioError("read failed") + ")");
     band(y0, y1, buffer.data());
   }

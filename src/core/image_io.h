@@ -62,6 +62,19 @@ template <class Read> auto foldingLibraryStderr(Read read) -> decltype(read()) {
   return std::move(*result);
 }
 
+// Runs `read`, calls into OpenImageIO's readers, and turns what one of them throws on a damaged
+// file (its GIF reader throws std::length_error for a canvas it cannot size; found by the fuzzer)
+// into an InputError naming `path`. An InputError passes unchanged.
+template <class Read> auto guardedRead(const std::string& path, Read read) -> decltype(read()) {
+  try {
+    return read();
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError(path + ": damaged or unreadable image (its reader failed: " + e.what() + ")");
+  }
+}
+
 // Checks, before any work, that `path` can be written: its folder exists and an OpenImageIO
 // plugin that writes through vkdemo's checked file writes its extension. Throws InputError otherwise.
 void checkOutputPath(const std::string& path);
