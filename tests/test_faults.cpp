@@ -187,8 +187,8 @@ TEST(HostileImages, DpxIsRefusedBeforeItsReaderAllocates) {
 }
 
 // OpenImageIO 2.4's GIF reader throws std::length_error from open() on this 33-byte file (found
-// by the fuzzer): it is reported as a damaged file, named, for heights and normal maps alike,
-// not as the bare "vector::_M_default_append" that reached the user before.
+// by the fuzzer): it is reported as a damaged file, named, for heights, normal maps and
+// environment maps alike, not as the bare "vector::_M_default_append" that reached the user before.
 TEST(HostileImages, ReaderExceptionsAreReportedAsDamagedFiles) {
   TempDir dir;
   const std::string input =
@@ -199,6 +199,10 @@ TEST(HostileImages, ReaderExceptionsAreReportedAsDamagedFiles) {
     expectOneLineFailure(r, "damaged.gif: damaged or unreadable image (its reader failed: ", "damaged.gif");
     EXPECT_FALSE(std::filesystem::exists(dir.path("out.png"))) << command;
   }
+  // The same file as a render's environment map (read by core/environment.cpp).
+  FaultRun r = runVkdemoWith({"--environment", dir.path("damaged.gif"), "-o", dir.path("out.png")}, {.timeoutSeconds = 60});
+  expectOneLineFailure(r, "damaged.gif: damaged or unreadable image (its reader failed: ", "--environment damaged.gif");
+  EXPECT_FALSE(std::filesystem::exists(dir.path("out.png")));
 }
 
 // `vkdemo heights` reads normal maps through the same checks and limits as `normals` reads heights.

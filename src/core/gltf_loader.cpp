@@ -357,14 +357,7 @@ Scene build(const std::string& file, const tinygltf::Model& model, ImageSink& si
                            (image.uri.empty() || image.uri.rfind("data:", 0) == 0 ? "" : " (" + image.uri + ")");
     if (!used[i]) return;
     if (sink.encoded[i].empty()) errors[i] = "could not be read";
-    else {
-      // OpenImageIO's readers can throw on a damaged image (guardedRead in core/image_io.h).
-      try {
-        errors[i] = decodeImage(sink.encoded[i], scene.images[i]);
-      } catch (const std::exception& e) {
-        errors[i] = std::string("cannot decode (its reader failed: ") + e.what() + ")";
-      }
-    }
+    else errors[i] = decodeImage(sink.encoded[i], scene.images[i]);
     sink.encoded[i] = {};
   });
   for (size_t i = 0; i < errors.size(); ++i)
