@@ -27,6 +27,7 @@ struct Faults {
   // Called about every millisecond with the child's pid until it returns true (e.g. once a
   // temporary file exists and a signal was sent).
   std::function<bool(pid_t)> watch;
+  std::string cwd; // the folder to run in; empty: the test's own
 };
 
 struct FaultRun {
@@ -83,6 +84,7 @@ inline FaultRun runVkdemoWith(const std::vector<std::string>& args, const Faults
     ::dup2(errPipe[1], 2);
     for (int fd : {outPipe[0], outPipe[1], errPipe[0], errPipe[1]}) ::close(fd);
     ::close(0);
+    if (!faults.cwd.empty() && ::chdir(faults.cwd.c_str()) != 0) ::_exit(126);
     if (faults.fileSizeLimit >= 0) {
       ::signal(SIGXFSZ, SIG_IGN); // writes then fail with EFBIG instead of killing the process
       rlimit limit{rlim_t(faults.fileSizeLimit), rlim_t(faults.fileSizeLimit)};

@@ -163,8 +163,13 @@ TEST(HostileImages, ExrAttributeSizesAreCheckedAgainstTheFile) {
   TempDir dir;
   const std::string input = readWhole(std::string(VKDEMO_SOURCE_DIR) + "/tests/fuzz/image/corpus/exr-attribute-claims-2gb");
   writeBytes(dir.path("claims.exr"), input.substr(1)); // the fuzzer's first byte picks the extension
-  FaultRun r = runVkdemoWith({"normals", dir.path("claims.exr"), "-o", dir.path("out.png"), "--cpu"}, {.timeoutSeconds = 30});
-  expectOneLineFailure(r, "claims.exr: not a valid OpenEXR file (attribute 'capDate' claims 2020175872 bytes", "claims.exr");
+  // The environment reader once skipped this check: the same file took 2.2 GB there.
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"normals", dir.path("claims.exr"), "-o", dir.path("out.png"), "--cpu"},
+        std::vector<std::string>{"--environment", dir.path("claims.exr"), "--size", "16x16", "-o", dir.path("out.png")}}) {
+    FaultRun r = runVkdemoWith(args, {.timeoutSeconds = 30});
+    expectOneLineFailure(r, "claims.exr: not a valid OpenEXR file (attribute 'capDate' claims 2020175872 bytes", args[0]);
+  }
 }
 
 // OpenImageIO 2.4's DPX reader allocates what the header claims inside open() (2.8 GB for this
@@ -179,8 +184,10 @@ TEST(HostileImages, DpxIsRefusedBeforeItsReaderAllocates) {
   writeBytes(dir.path("claims.dpx"), input.substr(1)); // the fuzzer's first byte picks the extension
   writeBytes(dir.path("swapped.dpx"), swapped);
   for (const char* file : {"claims.dpx", "swapped.dpx"})
-    for (const char* command : {"normals", "heights"}) {
-      FaultRun r = runVkdemoWith({command, dir.path(file), "-o", dir.path("out.png"), "--cpu"}, {.timeoutSeconds = 30});
+    for (const char* command : {"normals", "heights", "--environment"}) {
+      std::vector<std::string> args = {command, dir.path(file), "-o", dir.path("out.png")};
+      args.push_back(std::string(command) == "--environment" ? "--size=16x16" : "--cpu");
+      FaultRun r = runVkdemoWith(args, {.timeoutSeconds = 30});
       expectOneLineFailure(r, std::string(file) + ": DPX files are not read (convert to PNG, TIFF or EXR)", file);
       EXPECT_FALSE(std::filesystem::exists(dir.path("out.png"))) << file;
     }
@@ -230,9 +237,19 @@ TEST(HostileImages, NormalMapsForHeightsAreCheckedBeforeDecoding) {
 TEST(HostileImages, OnlyRegularFilesAreRead) {
   TempDir dir;
   ASSERT_EQ(::mkfifo(dir.path("fifo").c_str(), 0600), 0);
-  for (const std::string& input : std::vector<std::string>{"/dev/zero", "/dev/urandom", dir.path("fifo")}) {
-    FaultRun r = runVkdemoWith({"normals", input, "-o", dir.path("out.png"), "--cpu"}, {.timeoutSeconds = 30});
-    expectOneLineFailure(r, input + ": is not a regular file", input);
+  std::filesystem::create_directories(dir.path("folder"));
+  // The same words from every reader: heights, normal maps, environments and models.
+  for (const std::string& input : std::vector<std::string>{"/dev/zero", "/dev/urandom", dir.path("fifo"), dir.path("folder")}) {
+    const std::string says = input + (input == dir.path("folder") ? ": is a folder, not a file" : ": is not a regular file");
+    for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
+             {"normals", input, "-o", dir.path("out.png"), "--cpu"},
+             {"heights", input, "-o", dir.path("out.png"), "--cpu"},
+             {"--environment", input, "--size", "16x16", "-o", dir.path("out.png")},
+             {"--model", input, "--size", "16x16", "-o", dir.path("out.png")},
+             {"tangents", input, "-o", dir.path("out.glb")}}) {
+      FaultRun r = runVkdemoWith(args, {.timeoutSeconds = 30});
+      expectOneLineFailure(r, says, args[0] + " " + input);
+    }
   }
 }
 

@@ -34,9 +34,9 @@ void parseSize(const std::string& text, int& width, int& height) {
 }
 
 // The loader's warnings, printed by the caller once the mesh is known to be usable.
-Scene loadMesh(const std::string& path, TangentMethod tangents, std::vector<std::string>& warnings) {
+Scene loadMesh(const std::string& path, TangentMethod tangents, uint64_t maxBytes, std::vector<std::string>& warnings) {
   GltfLoadReport report;
-  Scene scene = foldingLibraryStderr([&] { return loadGltf(path, &report, tangents); });
+  Scene scene = foldingLibraryStderr([&] { return loadGltf(path, &report, tangents, maxBytes); });
   warnings = std::move(report.warnings);
   return scene;
 }
@@ -130,18 +130,18 @@ BakeTimes runBake(const BakeOptions& o, bool quiet) {
   }
 
   std::vector<std::string> lowWarnings, highWarnings, cageWarnings;
-  const Scene lowScene = loadMesh(o.low, o.tangents, lowWarnings);
+  const Scene lowScene = loadMesh(o.low, o.tangents, o.maxBytes, lowWarnings);
   const Mesh low = worldMesh(lowScene);
   if (low.indices.empty()) throw InputError(o.low + ": has no triangles to bake onto");
   if (!hasUvArea(low))
     throw InputError(o.low + ": has no texture coordinates (TEXCOORD_0 with area): a bake needs the low-poly's uv layout");
   printWarnings(lowWarnings);
-  const Mesh high = worldMesh(loadMesh(o.high, o.tangents, highWarnings));
+  const Mesh high = worldMesh(loadMesh(o.high, o.tangents, o.maxBytes, highWarnings));
   if (high.indices.empty()) throw InputError(o.high + ": has no triangles to bake from");
   printWarnings(highWarnings, true);
   Mesh cage;
   if (!o.cage.empty()) {
-    cage = worldMesh(loadMesh(o.cage, o.tangents, cageWarnings));
+    cage = worldMesh(loadMesh(o.cage, o.tangents, o.maxBytes, cageWarnings));
     printWarnings(cageWarnings, true);
     s.cage = &cage;
   }
@@ -285,7 +285,8 @@ Runner addBakeCommand(CLI::App& app) {
                   "(vkdemo renders its relief modes with them)");
   cmd->add_option_function<double>(
          "--max-memory", [o](double gib) { o->maxBytes = uint64_t(gib * double(1u << 30)); },
-         "Refuse a --size whose bake needs more than this many GiB (default: half of this machine's memory)")
+         "Refuse a --size whose bake, or a model whose loading, needs more than this many GiB (default: half of "
+         "this machine's memory)")
       ->check(numberIn({1e-6, 1e6}));
   return [o, cmd] {
     if (cmd->parsed()) runBake(*o);

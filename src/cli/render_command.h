@@ -28,6 +28,7 @@ struct RenderOptions {
   bool modeGiven = false; // a model without heights defaults to `normal`, not `parallax`
   std::vector<float> light, camera, layers;
   int textureSize = 1024;
+  uint64_t maxBytes = 0; // what a model may make the loader allocate (--max-memory); 0: half of memory
   bool noTessellation = false;
   DeviceOptions device;
 };

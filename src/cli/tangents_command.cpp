@@ -18,6 +18,7 @@ struct TangentsOptions {
   std::string input, output;
   TangentMethod method = TangentMethod::MikkTSpace;
   bool force = false;
+  uint64_t maxBytes = 0; // --max-memory; 0: half of this machine's memory
 };
 
 void runTangents(const TangentsOptions& o) {
@@ -30,10 +31,10 @@ void runTangents(const TangentsOptions& o) {
   mallopt(M_MMAP_THRESHOLD, 1 << 30);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   checkGltfOutputPath(o.output);
-  tinygltf::Model model = foldingLibraryStderr([&] { return readGltfModel(o.input); });
+  tinygltf::Model model = foldingLibraryStderr([&] { return readGltfModel(o.input, o.maxBytes); });
   const double readMs = msSince(start);
   const auto t1 = Clock::now();
-  const GltfTangentReport r = addTangents(model, o.method, o.force, o.input);
+  const GltfTangentReport r = addTangents(model, o.method, o.force, o.input, o.maxBytes);
   const double addMs = msSince(t1);
   for (const std::string& note : r.notes) std::fprintf(stderr, "vkdemo: warning: %s\n", note.c_str());
   const auto t2 = Clock::now();
@@ -68,6 +69,11 @@ Runner addTangentsCommand(CLI::App& app) {
       ->transform(CLI::CheckedTransformer(methods, CLI::ignore_case))
       ->default_str("mikktspace");
   cmd->add_flag("--force", o->force, "Recompute TANGENT where the file has it too (default: keep the file's)");
+  cmd->add_option_function<double>(
+         "--max-memory", [o](double gib) { o->maxBytes = uint64_t(gib * double(1u << 30)); },
+         "Refuse a model whose reading needs more than this many GiB: its buffers and images (default: half of this "
+         "machine's memory)")
+      ->check(numberIn({1e-6, 1e6}));
   return [o, cmd] {
     if (cmd->parsed()) runTangents(*o);
   };

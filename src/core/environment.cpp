@@ -2,11 +2,8 @@
 
 #include "core/image_io.h"
 
-#include <OpenImageIO/imageio.h>
-
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 
 namespace vkdemo {
 
@@ -43,35 +40,37 @@ EnvironmentImage makeSkyEnvironment(int width) {
 }
 
 EnvironmentImage readEnvironment(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": no such file");
-  auto in = guardedRead(path, [&] { return OIIO::ImageInput::open(path); });
-  if (!in) throw InputError(path + ": cannot read as an image (" + OIIO::geterror() + ")");
-  const OIIO::ImageSpec& spec = in->spec();
-  if (spec.width < 8 || spec.height < 4) throw InputError(path + ": too small for an environment (at least 8x4)");
-  if (spec.width != 2 * spec.height)
-    throw InputError(path + ": " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
-                     " is not an equirectangular (2:1) environment");
-  if (spec.width > 16384) throw InputError(path + ": wider than 16384 texels");
   EnvironmentImage env;
   env.name = path;
-  env.width = spec.width;
-  env.height = spec.height;
-  const int nc = spec.nchannels;
-  std::vector<float> pixels(size_t(spec.width) * spec.height * size_t(nc));
-  if (!guardedRead(path, [&] { return in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, pixels.data()); }))
-    throw InputError(path + ": cannot decode (" + in->geterror() + ")");
-  env.rgba.resize(size_t(spec.width) * spec.height * 4);
-  for (size_t i = 0, n = size_t(spec.width) * spec.height; i < n; ++i) {
-    for (int c = 0; c < 3; ++c) {
-      float v = pixels[i * size_t(nc) + size_t(std::min(c, nc - 1))];
-      if (!std::isfinite(v) || v < 0.0f)
-        throw InputError(path + ": texel (" + std::to_string(i % size_t(spec.width)) + ", " +
-                         std::to_string(i / size_t(spec.width)) + ") is not a finite, non-negative radiance");
-      env.rgba[4 * i + size_t(c)] = std::min(v, 65000.0f); // half-float textures hold up to 65504
-    }
-    env.rgba[4 * i + 3] = 1.0f;
-  }
+  int colour = 0; // channels read: 3, or 1 for a grey image (each colour channel)
+  readImageInBands(
+      path, DecodeLimits{}, 4 * sizeof(float), "environments",
+      [&](const OIIO::ImageSpec& spec) {
+        if (spec.width < 8 || spec.height < 4) throw InputError(path + ": too small for an environment (at least 8x4)");
+        if (spec.width != 2 * spec.height)
+          throw InputError(path + ": " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
+                           " is not an equirectangular (2:1) environment");
+        if (spec.width > 16384) throw InputError(path + ": wider than 16384 texels");
+        env.width = spec.width;
+        env.height = spec.height;
+        env.rgba.resize(size_t(spec.width) * spec.height * 4);
+        colour = spec.nchannels >= 3 ? 3 : 1;
+        return colour;
+      },
+      [&](int y0, int y1, const float* rows) {
+        const size_t first = size_t(y0) * size_t(env.width), n = size_t(y1 - y0) * size_t(env.width);
+        for (size_t k = 0; k < n; ++k) {
+          const size_t i = first + k;
+          for (int c = 0; c < 3; ++c) {
+            const float v = rows[k * size_t(colour) + size_t(std::min(c, colour - 1))];
+            if (!std::isfinite(v) || v < 0.0f)
+              throw InputError(path + ": texel (" + std::to_string(i % size_t(env.width)) + ", " +
+                               std::to_string(i / size_t(env.width)) + ") is not a finite, non-negative radiance");
+            env.rgba[4 * i + size_t(c)] = std::min(v, 65000.0f); // half-float textures hold up to 65504
+          }
+          env.rgba[4 * i + 3] = 1.0f;
+        }
+      });
   return env;
 }
 

@@ -1,21 +1,24 @@
 #include "core/gltf_loader.h"
 
 #include "core/baked_gltf.h"
+#include "core/checked_size.h"
 #include "core/gltf_access.h"
 #include "core/image_io.h"
+#include "core/input_file.h"
+#include "core/memory_budget.h"
 #include "core/png_decoder.h"
 #include "core/tangents.h"
 
-// tinygltf (Debian's shared library) parses; images are decoded by OpenImageIO through the
-// loader callback below, never by tinygltf's stb_image.
+// tinygltf (Debian's shared library) parses; images are kept encoded by the loader callback
+// below and decoded through readImageInBands (core/image_io.h), never by tinygltf's stb_image.
 #include <tiny_gltf.h>
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
+
+#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -23,6 +26,8 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <type_traits>
@@ -50,11 +55,17 @@ struct Loader : GltfAccess {
                  GltfFileAttributes& had) {
     auto pos = p.attributes.find("POSITION");
     if (pos == p.attributes.end()) fail(what + ": has no POSITION");
+    if (pos->second < 0 || size_t(pos->second) >= model.accessors.size())
+      fail(what + ": POSITION accessor " + std::to_string(pos->second) + " does not exist");
+    // The mesh's vertices first: a count the file declares (backed by bytes or not) is refused
+    // here, before the first array of that size exists.
+    budget->charge(CheckedSize(model.accessors[size_t(pos->second)].count) * sizeof(Vertex), what + " (vertices)");
     std::vector<float> positions = read(pos->second, 3, what + " POSITION");
     const size_t n = positions.size() / 3;
     std::vector<uint32_t> indices;
     if (p.indices >= 0) indices = readIndices(p.indices, what + " indices");
     else {
+      budget->charge(CheckedSize(n) * sizeof(uint32_t), what + " (implicit indices)");
       indices.resize(n);
       for (size_t i = 0; i < n; ++i) indices[i] = uint32_t(i);
     }
@@ -62,6 +73,8 @@ struct Loader : GltfAccess {
       if (indices[i] >= n)
         fail(what + ": index " + std::to_string(indices[i]) + " (at " + std::to_string(i) + ") is beyond the " +
              std::to_string(n) + " vertices");
+    // A strip or fan's triangle list has up to three indices for each of its own.
+    budget->charge(CheckedSize(indices.size()) * 3 * sizeof(uint32_t), what + " (triangles)");
     mesh.indices = triangleList(indices, p.mode);
     if (mesh.indices.empty()) return false;
 
@@ -88,6 +101,7 @@ struct Loader : GltfAccess {
     if (!hasNormals) {
       // Flat normals (glTF: "client implementations MUST calculate flat normals"): one vertex per corner.
       Mesh flat;
+      budget->charge(CheckedSize(mesh.indices.size()) * (sizeof(Vertex) + sizeof(uint32_t)), what + " (flat-shaded vertices)");
       flat.vertices.reserve(mesh.indices.size());
       for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
         Vertex c[3] = {mesh.vertices[mesh.indices[t]], mesh.vertices[mesh.indices[t + 1]], mesh.vertices[mesh.indices[t + 2]]};
@@ -240,90 +254,149 @@ struct Loader : GltfAccess {
   }
 };
 
-// Images tinygltf found (embedded, data URI or external file) are kept encoded by the loader
-// callback, then the ones a material uses are decoded by OpenImageIO in parallel. Sizes are
-// checked from the header, before decoding.
-struct ImageSink {
-  std::vector<std::vector<unsigned char>> encoded;
-  std::vector<std::string> names;
+// Percent-decoding as tinygltf does it (dlib's urldecode: '+' is a space), so that a buffer URI
+// read from the JSON names the same file tinygltf then asks for.
+std::string urlDecode(const std::string& s) {
+  auto hex = [](unsigned char c) -> unsigned char {
+    return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : c >= 'A' && c <= 'F' ? c - 'A' + 10 : 0;
+  };
+  std::string out;
+  for (size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '+') out += ' ';
+    else if (s[i] == '%' && i + 2 < s.size()) {
+      out += char((hex(static_cast<unsigned char>(s[i + 1])) << 4) | hex(static_cast<unsigned char>(s[i + 2])));
+      i += 2;
+    } else out += s[i];
+  }
+  return out;
+}
+
+bool isDataUri(const std::string& uri) { return uri.rfind("data:", 0) == 0; }
+
+// A model's external files (README, "What vkdemo promises"): a URI names a file inside the
+// model's own folder, or it is refused before anything is opened. Buffers are read by tinygltf
+// through the callbacks below; images only once the materials say they are used (readImage).
+// Every file read is charged to the budget first.
+struct ModelFiles {
+  std::string name;                // the model, for messages
+  std::string folder;              // empty: no external file at all (a model from memory)
+  MemoryBudget& budget;
+  std::map<std::string, int> bufferUris; // decoded, from the JSON: what tinygltf may ask to read
+  std::string refusal;             // the first refused URI, reported instead of tinygltf's "not found"
+  std::vector<std::vector<unsigned char>> encoded; // images' bytes by index, as the file has them
+
+  // The path of `uri` (decoded) inside the folder; throws InputError saying why it is refused.
+  std::string resolve(const std::string& uri, const std::string& what) const {
+    const std::string shown = "'" + clipped(uri, 80) + "'";
+    if (folder.empty()) throw InputError(name + ": " + what + " names the file " + shown + ", and a model read from memory has no folder");
+    if (uri.empty() || uri.find('\0') != std::string::npos) throw InputError(name + ": " + what + " has an empty or invalid URI");
+    auto refuse = [&](const char* why) {
+      throw InputError(name + ": " + what + " URI " + shown + " " + why + " (vkdemo reads only files inside the model's folder)");
+    };
+    if (uri[0] == '/') refuse("is an absolute path");
+    if (const size_t colon = uri.find(':'); colon != std::string::npos && uri.find('/') > colon) refuse("is not a relative file name");
+    std::filesystem::path rel;
+    int depth = 0;
+    for (size_t at = 0; at <= uri.size();) {
+      const size_t slash = std::min(uri.find('/', at), uri.size());
+      const std::string part = uri.substr(at, slash - at);
+      at = slash + 1;
+      if (part.empty() || part == ".") continue;
+      if (part == "..") {
+        if (--depth < 0) refuse("leaves the model's folder");
+        rel = rel.parent_path();
+      } else {
+        ++depth;
+        rel /= part;
+      }
+    }
+    if (rel.empty()) refuse("names the folder itself");
+    std::error_code ec;
+    const std::filesystem::path root = std::filesystem::canonical(folder, ec);
+    if (ec) throw InputError(name + ": its folder cannot be resolved (" + ec.message() + ")");
+    const std::filesystem::path target = std::filesystem::weakly_canonical(root / rel, ec);
+    if (ec) throw InputError(name + ": " + what + " URI " + shown + " cannot be resolved (" + ec.message() + ")");
+    // A link inside the folder may lead out of it: what counts is where the file really is.
+    const std::string r = root.string(), t = target.string();
+    if (t.size() <= r.size() || t.compare(0, r.size(), r) != 0 || (r.back() != '/' && t[r.size()] != '/'))
+      refuse("leads outside the model's folder through a link");
+    return t;
+  }
+
+  // The whole of the regular file `uri` names, charged to the budget.
+  std::vector<unsigned char> read(const std::string& uri, const std::string& what) const {
+    const std::string path = resolve(uri, what), shown = name + ": " + what + " '" + clipped(uri, 80) + "'";
+    const uint64_t size = requireRegularFile(path, shown);
+    budget.charge(size, what + " ('" + clipped(uri, 80) + "')");
+    std::ifstream f(path, std::ios::binary);
+    std::vector<unsigned char> out(static_cast<size_t>(size));
+    if (!f.read(reinterpret_cast<char*>(out.data()), std::streamsize(size)) || f.gcount() != std::streamsize(size))
+      throw InputError(shown + ": cannot be read");
+    return out;
+  }
+
+  std::string folderPrefix() const { return folder.back() == '/' ? folder : folder + "/"; }
+  // The buffer whose URI gives `path` as tinygltf joins it (FOLDER/URI), or −1: never ./URI,
+  // never an image (those are read later, if a material uses them).
+  int bufferAt(const std::string& path) const {
+    if (folder.empty() || path.compare(0, folderPrefix().size(), folderPrefix()) != 0) return -1;
+    auto it = bufferUris.find(path.substr(folderPrefix().size()));
+    return it == bufferUris.end() ? -1 : it->second;
+  }
+
+  // Image `i`'s bytes, read from its file if it has one and it was not read yet.
+  void readImage(const tinygltf::Image& image, size_t i) {
+    if (!encoded[i].empty() || image.bufferView >= 0 || image.uri.empty() || isDataUri(image.uri)) return;
+    encoded[i] = read(urlDecode(image.uri), "image " + std::to_string(i));
+  }
 };
 
-std::string sniffExtension(const unsigned char* bytes, size_t size) {
-  if (size >= 8 && std::memcmp(bytes, "\x89PNG\r\n\x1a\n", 8) == 0) return "png";
-  if (size >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF) return "jpg";
-  if (size >= 12 && std::memcmp(bytes, "RIFF", 4) == 0 && std::memcmp(bytes + 8, "WEBP", 4) == 0) return "webp";
-  return "";
+// Decodes `bytes` through the guard every image reader shares (readImageInBands) into `out`:
+// RGBA of the file's 8 or 16 bits (grey, grey + alpha, RGB and RGBA alike). The decoded texels
+// and the decoder's band are charged to `budget` once the header gives the size.
+void decodeImage(const std::vector<unsigned char>& bytes, SceneImage& out, MemoryBudget& budget, const std::string& what) {
+  int channels = 0;
+  float max = 255.0f;
+  readImageInBands(
+      what, bytes, DecodeLimits{uint64_t(kMaxTextureTexels), uint64_t(1) << 62}, 4 * sizeof(uint16_t), "textures",
+      [&](const OIIO::ImageSpec& spec) {
+        if (spec.width > kMaxTextureSide || spec.height > kMaxTextureSide)
+          throw InputError(what + ": " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
+                           " is larger than vkdemo's texture limit (" + std::to_string(kMaxTextureSide) + " a side, " +
+                           std::to_string(kMaxTextureTexels) + " texels)");
+        channels = std::min(spec.nchannels, 4);
+        budget.charge(CheckedSize(spec.width) * spec.height * (4 * sizeof(uint16_t)),
+                      what + " (" + std::to_string(spec.width) + "x" + std::to_string(spec.height) + ")");
+        out.width = spec.width;
+        out.height = spec.height;
+        out.bits = spec.format.size() > 1 ? 16 : 8;
+        max = out.bits == 16 ? 65535.0f : 255.0f;
+        out.rgba.resize(size_t(out.width) * size_t(out.height) * 4);
+        return channels;
+      },
+      [&](int y0, int y1, const float* rows) {
+        // Samples come as v / (2^bits − 1): rounding gives the stored integers back exactly.
+        auto stored = [&](float v) { return uint16_t(v * max + 0.5f); };
+        const uint16_t opaque = uint16_t(max);
+        const size_t first = size_t(y0) * size_t(out.width), n = size_t(y1 - y0) * size_t(out.width);
+        for (size_t k = 0; k < n; ++k) {
+          const float* s = rows + k * size_t(channels);
+          uint16_t* d = &out.rgba[4 * (first + k)];
+          d[0] = stored(s[0]);
+          d[1] = channels >= 3 ? stored(s[1]) : d[0];
+          d[2] = channels >= 3 ? stored(s[2]) : d[0];
+          d[3] = channels == 2 ? stored(s[1]) : channels >= 4 ? stored(s[3]) : opaque;
+        }
+      });
 }
 
-// Decodes `bytes` into `out` (RGBA of 8 or 16 bits); returns an error message, empty on success.
-std::string decodeImage(const std::vector<unsigned char>& bytes, SceneImage& out) {
-  const std::string ext = sniffExtension(bytes.data(), bytes.size());
-  if (ext.empty()) return "not a PNG, JPEG or WebP image";
-  // Grey, grey + alpha, RGB and RGBA all become RGBA.
-  auto expand = [&](const auto* px, int nc, uint16_t opaque) {
-    const size_t texels = size_t(out.width) * size_t(out.height);
-    out.rgba.resize(texels * 4);
-    for (size_t i = 0; i < texels; ++i) {
-      const auto* s = px + i * size_t(nc);
-      uint16_t* d = &out.rgba[4 * i];
-      d[0] = s[0];
-      d[1] = nc >= 3 ? s[1] : s[0];
-      d[2] = nc >= 3 ? s[2] : s[0];
-      d[3] = nc == 2 ? s[1] : nc >= 4 ? s[3] : opaque;
-    }
-  };
-  auto tooLarge = [](int64_t w, int64_t h) {
-    return w > kMaxTextureSide || h > kMaxTextureSide || w * h > kMaxTextureTexels
-               ? std::to_string(w) + "x" + std::to_string(h) + " is larger than vkdemo's texture limit (" +
-                     std::to_string(kMaxTextureSide) + " a side, " + std::to_string(kMaxTextureTexels) + " texels)"
-               : std::string();
-  };
-  if (ext == "png")
-    if (auto png = PngDecoder::open(bytes)) { // the common PNGs, several times faster than through libpng
-      if (std::string e = tooLarge(png->width(), png->height()); !e.empty()) return e;
-      out.width = png->width();
-      out.height = png->height();
-      out.bits = png->bits();
-      std::vector<uint16_t> px(size_t(out.width) * size_t(out.height) * size_t(png->channels()));
-      try {
-        png->readIntegers(out.height, px.data());
-      } catch (const std::runtime_error& e) {
-        return std::string("cannot decode (") + e.what() + ")";
-      }
-      expand(px.data(), png->channels(), png->bits() == 8 ? 255 : 65535);
-      return "";
-    }
-  OIIO::Filesystem::IOMemReader reader(bytes.data(), bytes.size());
-  auto in = OIIO::ImageInput::open("memory." + ext, nullptr, &reader);
-  if (!in) return "cannot decode (" + OIIO::geterror() + ")";
-  const OIIO::ImageSpec& spec = in->spec();
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) return "has zero size";
-  if (std::string e = tooLarge(spec.width, spec.height); !e.empty()) return e;
-  const int nc = spec.nchannels;
-  const bool deep = spec.format.size() > 1;
-  const size_t texels = size_t(spec.width) * size_t(spec.height);
-  out.width = spec.width;
-  out.height = spec.height;
-  out.bits = deep ? 16 : 8;
-  if (deep) {
-    std::vector<uint16_t> px(texels * size_t(nc));
-    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::UINT16, px.data())) return "cannot decode (" + in->geterror() + ")";
-    expand(px.data(), nc, 65535);
-  } else {
-    std::vector<uint8_t> px(texels * size_t(nc));
-    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::UINT8, px.data())) return "cannot decode (" + in->geterror() + ")";
-    expand(px.data(), nc, 255);
-  }
-  return "";
-}
-
-Scene build(const std::string& file, const tinygltf::Model& model, ImageSink& sink, GltfLoadReport& report,
+Scene build(const std::string& file, const tinygltf::Model& model, ModelFiles& files, GltfLoadReport& report,
             TangentMethod tangents) {
-  Loader L{{file, model}, report, tangents};
+  Loader L{{file, model, &files.budget}, report, tangents};
   for (const std::string& ext : model.extensionsRequired)
-    if (!kSupportedExtensions.count(ext)) L.fail("requires the extension " + ext + ", which vkdemo does not implement");
+    if (!kSupportedExtensions.count(ext)) L.fail("requires the extension " + clipped(ext, 80) + ", which vkdemo does not implement");
   for (const std::string& ext : model.extensionsUsed)
-    if (!kSupportedExtensions.count(ext)) L.warn("uses the extension " + ext + ", which vkdemo ignores");
+    if (!kSupportedExtensions.count(ext)) L.warn("uses the extension " + clipped(ext, 80) + ", which vkdemo ignores");
 
   Scene scene;
   for (const auto& s : model.samplers) scene.samplers.push_back(Loader::sampler(s));
@@ -332,7 +405,7 @@ Scene build(const std::string& file, const tinygltf::Model& model, ImageSink& si
   scene.materials.push_back(SceneMaterial{}); // glTF's default material, for primitives without one
   scene.materials.back().name = "default";
 
-  // Decode the images materials use, in parallel; unused ones are never decoded.
+  // Read and decode the images materials use, in parallel; unused ones are never read.
   auto t0 = Clock::now();
   scene.images.resize(model.images.size());
   std::vector<bool> used(model.images.size(), false);
@@ -340,28 +413,36 @@ Scene build(const std::string& file, const tinygltf::Model& model, ImageSink& si
     for (const TextureRef* t : {&m.baseColor, &m.metallicRoughness, &m.normal, &m.occlusion, &m.emissive, &m.height})
       if (t->present()) used[size_t(t->image)] = true;
   std::vector<std::string> errors(model.images.size());
-  sink.encoded.resize(model.images.size());
+  files.encoded.resize(model.images.size());
   for (size_t i = 0; i < model.images.size(); ++i) {
     const tinygltf::Image& image = model.images[i];
-    if (!used[i] || image.bufferView < 0) continue;
+    if (!used[i]) continue;
+    if (image.bufferView < 0) {
+      files.readImage(image, i);
+      continue;
+    }
     if (size_t(image.bufferView) >= model.bufferViews.size())
       L.fail("image " + std::to_string(i) + ": buffer view " + std::to_string(image.bufferView) + " does not exist");
     const size_t length = model.bufferViews[size_t(image.bufferView)].byteLength;
     size_t stride = 0;
     const uint8_t* bytes = L.viewData(image.bufferView, 0, length, 1, stride, "image " + std::to_string(i));
-    sink.encoded[i].assign(bytes, bytes + length);
+    files.budget.charge(CheckedSize(length), "image " + std::to_string(i));
+    files.encoded[i].assign(bytes, bytes + length);
   }
   tbb::parallel_for(size_t(0), model.images.size(), [&](size_t i) {
     const tinygltf::Image& image = model.images[i];
-    scene.images[i].name = "image " + std::to_string(i) +
-                           (image.uri.empty() || image.uri.rfind("data:", 0) == 0 ? "" : " (" + image.uri + ")");
+    scene.images[i].name = "image " + std::to_string(i) + (image.uri.empty() || isDataUri(image.uri) ? "" : " ('" + clipped(image.uri, 80) + "')");
     if (!used[i]) return;
-    if (sink.encoded[i].empty()) errors[i] = "could not be read";
-    else errors[i] = decodeImage(sink.encoded[i], scene.images[i]);
-    sink.encoded[i] = {};
+    try {
+      if (files.encoded[i].empty()) throw InputError(file + ": " + scene.images[i].name + ": could not be read");
+      decodeImage(files.encoded[i], scene.images[i], files.budget, file + ": " + scene.images[i].name);
+    } catch (const InputError& e) {
+      errors[i] = e.what();
+    }
+    files.encoded[i] = {};
   });
-  for (size_t i = 0; i < errors.size(); ++i)
-    if (!errors[i].empty()) L.fail(scene.images[i].name + ": " + errors[i]);
+  for (const std::string& e : errors)
+    if (!e.empty()) throw InputError(e);
   // Height textures become grey height fields (their first channel, SPEC.md §1 heights).
   std::vector<bool> colour(model.images.size(), false), grey(model.images.size(), false);
   for (const SceneMaterial& m : scene.materials) {
@@ -396,44 +477,73 @@ Scene build(const std::string& file, const tinygltf::Model& model, ImageSink& si
   }
 
   bool skippedNonTriangles = false, ignoredSkins = false;
-  std::vector<int> visiting(model.nodes.size(), 0);
   t0 = Clock::now();
-  std::function<void(int, const glm::mat4&, int)> visit = [&](int index, const glm::mat4& parent, int depth) {
-    if (index < 0 || size_t(index) >= model.nodes.size()) L.fail("node " + std::to_string(index) + " does not exist");
-    if (visiting[size_t(index)] || depth > 256) L.fail("node " + std::to_string(index) + " is its own ancestor (a cycle)");
-    visiting[size_t(index)] = 1;
+  auto drawNode = [&](int index, const glm::mat4& world) {
     const tinygltf::Node& node = model.nodes[size_t(index)];
-    const glm::mat4 world = parent * L.localMatrix(node, index);
     if (node.skin >= 0) ignoredSkins = true;
-    if (node.mesh >= 0) {
-      if (size_t(node.mesh) >= model.meshes.size()) L.fail("node " + std::to_string(index) + ": mesh " + std::to_string(node.mesh) + " does not exist");
-      const tinygltf::Mesh& mesh = model.meshes[size_t(node.mesh)];
-      for (size_t p = 0; p < mesh.primitives.size(); ++p) {
-        const tinygltf::Primitive& prim = mesh.primitives[p];
-        const std::string what = "mesh " + std::to_string(node.mesh) + (mesh.name.empty() ? "" : " '" + mesh.name + "'") +
-                                 " primitive " + std::to_string(p);
-        if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
-            prim.mode != TINYGLTF_MODE_TRIANGLE_FAN) {
-          skippedNonTriangles = true;
-          continue;
-        }
-        if (prim.material >= int(model.materials.size())) L.fail(what + ": material " + std::to_string(prim.material) + " does not exist");
-        const int material = prim.material >= 0 ? prim.material : defaultMaterial;
-        SceneObject object;
-        object.name = what;
-        object.model = world;
-        object.material = material;
-        GltfFileAttributes had;
-        if (!L.primitive(prim, what, object.mesh, scene.materials[size_t(material)].normal.texCoord, had)) continue;
-        report.fileAttributes.push_back(had);
-        report.triangles += object.mesh.indices.size() / 3;
-        scene.objects.push_back(std::move(object));
+    if (node.mesh < 0) return;
+    if (size_t(node.mesh) >= model.meshes.size()) L.fail("node " + std::to_string(index) + ": mesh " + std::to_string(node.mesh) + " does not exist");
+    const tinygltf::Mesh& mesh = model.meshes[size_t(node.mesh)];
+    for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+      const tinygltf::Primitive& prim = mesh.primitives[p];
+      const std::string what = "mesh " + std::to_string(node.mesh) + (mesh.name.empty() ? "" : " '" + clipped(mesh.name, 80) + "'") +
+                               " primitive " + std::to_string(p);
+      if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+          prim.mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+        skippedNonTriangles = true;
+        continue;
+      }
+      if (prim.material >= int(model.materials.size())) L.fail(what + ": material " + std::to_string(prim.material) + " does not exist");
+      const int material = prim.material >= 0 ? prim.material : defaultMaterial;
+      SceneObject object;
+      object.name = what;
+      object.model = world;
+      object.material = material;
+      GltfFileAttributes had;
+      if (!L.primitive(prim, what, object.mesh, scene.materials[size_t(material)].normal.texCoord, had)) continue;
+      report.fileAttributes.push_back(had);
+      report.triangles += object.mesh.indices.size() / 3;
+      scene.objects.push_back(std::move(object));
+    }
+  };
+  // Depth first with a stack of its own (a legal hierarchy may be any depth); a node met again
+  // while it is on the path from the root is its own ancestor.
+  struct Step {
+    int node;
+    glm::mat4 world;
+    size_t child; // the next child to visit
+  };
+  // glTF §3.5.3: nodes form disjoint trees, a node has at most one parent. A node listed as a
+  // child twice would be drawn twice, and a chain of them 2^n times.
+  std::vector<uint8_t> hasParent(model.nodes.size(), 0);
+  for (size_t i = 0; i < model.nodes.size(); ++i)
+    for (int c : model.nodes[i].children)
+      if (c >= 0 && size_t(c) < model.nodes.size() && hasParent[size_t(c)]++)
+        L.fail("node " + std::to_string(c) + " has more than one parent (glTF nodes form trees)");
+  std::vector<uint8_t> onPath(model.nodes.size(), 0);
+  for (int r : roots) {
+    std::vector<Step> path;
+    auto enter = [&](int index, const glm::mat4& parent) {
+      if (index < 0 || size_t(index) >= model.nodes.size()) L.fail("node " + std::to_string(index) + " does not exist");
+      if (onPath[size_t(index)]) L.fail("node " + std::to_string(index) + " is its own ancestor (a cycle)");
+      onPath[size_t(index)] = 1;
+      const glm::mat4 world = parent * L.localMatrix(model.nodes[size_t(index)], index);
+      drawNode(index, world);
+      path.push_back({index, world, 0});
+    };
+    enter(r, glm::mat4(1.0f));
+    while (!path.empty()) {
+      Step& top = path.back();
+      const std::vector<int>& children = model.nodes[size_t(top.node)].children;
+      if (top.child < children.size()) {
+        const glm::mat4 world = top.world;
+        enter(children[top.child++], world);
+      } else {
+        onPath[size_t(top.node)] = 0;
+        path.pop_back();
       }
     }
-    for (int c : node.children) visit(c, world, depth + 1);
-    visiting[size_t(index)] = 0;
-  };
-  for (int r : roots) visit(r, glm::mat4(1.0f), 0);
+  }
   report.meshesMs = msSince(t0) - report.tangentsMs;
   if (skippedNonTriangles) L.warn("points and lines are not drawn (only triangles)");
   if (ignoredSkins) L.warn("skins are ignored: meshes are drawn in their bind pose");
@@ -445,53 +555,54 @@ Scene build(const std::string& file, const tinygltf::Model& model, ImageSink& si
   return scene;
 }
 
-void parseWith(const std::string& name, bool allowExternalFiles,
-               const std::function<bool(tinygltf::TinyGLTF&, tinygltf::Model&, std::string&, std::string&)>& parse,
-               tinygltf::Model& model, ImageSink& sink) {
+// The buffers' URIs (decoded) from the JSON itself, before tinygltf reads anything: the only
+// files it may then open (images are read later, only if used, by ModelFiles::readImage).
+std::map<std::string, int> bufferUris(const char* json, size_t size) {
+  std::map<std::string, int> uris;
+  const nlohmann::json j = nlohmann::json::parse(json, json + size, nullptr, false);
+  if (!j.is_object() || !j.contains("buffers") || !j["buffers"].is_array()) return uris;
+  for (size_t i = 0; i < j["buffers"].size(); ++i) {
+    const auto& b = j["buffers"][i];
+    if (b.is_object() && b.contains("uri") && b["uri"].is_string() && !isDataUri(b["uri"].get<std::string>()))
+      uris.emplace(urlDecode(b["uri"].get<std::string>()), int(i));
+  }
+  return uris;
+}
+
+void parseWith(const std::string& name, const std::function<bool(tinygltf::TinyGLTF&, tinygltf::Model&, std::string&, std::string&)>& parse,
+               tinygltf::Model& model, ModelFiles& files) {
   tinygltf::TinyGLTF gltf;
   // Images are kept encoded, by index, and decoded once the materials say which are used.
   gltf.SetImageLoader(
       [](tinygltf::Image* image, const int index, std::string*, std::string*, int, int, const unsigned char* bytes,
          int size, void* user) {
-        auto* s = static_cast<ImageSink*>(user);
+        auto* f = static_cast<ModelFiles*>(user);
         if (index < 0 || size < 0) return false;
-        if (s->encoded.size() <= size_t(index)) s->encoded.resize(size_t(index) + 1);
+        if (f->encoded.size() <= size_t(index)) f->encoded.resize(size_t(index) + 1);
         // An image in a buffer view: tinygltf 2.7 hands over the view's range unchecked against
         // its buffer, so its bytes are taken later, through the loader's checked view access.
-        if (image->bufferView < 0) s->encoded[size_t(index)].assign(bytes, bytes + size);
+        if (image->bufferView < 0) f->encoded[size_t(index)].assign(bytes, bytes + size);
         return true;
       },
-      &sink);
-  // External files through our own callbacks: regular files only, no shell expansion of names
-  // (tinygltf's default expands them with wordexp), nothing ever written, and none at all when
-  // there is no folder to resolve them against (the fuzz target).
-  struct Files {
-    bool allowed;
-  } files{allowExternalFiles};
+      &files);
+  // External files through our own callbacks. tinygltf asks for FOLDER/URI, then ./URI: only
+  // the first, only a buffer's URI, only inside the folder (ModelFiles::resolve), never with
+  // shell expansion (tinygltf's default uses wordexp), never writing.
   tinygltf::FsCallbacks fs{};
-  fs.FileExists = [](const std::string& path, void* user) {
-    std::error_code ec;
-    return static_cast<Files*>(user)->allowed && std::filesystem::is_regular_file(path, ec);
-  };
+  fs.FileExists = [](const std::string& path, void* user) { return static_cast<ModelFiles*>(user)->bufferAt(path) >= 0; };
   fs.ExpandFilePath = [](const std::string& path, void*) { return path; };
   fs.ReadWholeFile = [](std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
-    std::error_code ec;
-    if (!static_cast<Files*>(user)->allowed || !std::filesystem::is_regular_file(path, ec)) {
-      if (err) *err += "not a regular file: " + path + "\n";
+    auto* f = static_cast<ModelFiles*>(user);
+    try {
+      const int buffer = f->bufferAt(path);
+      if (buffer < 0) throw InputError(f->name + ": tinygltf asked for a file that is no buffer's");
+      *out = f->read(path.substr(f->folderPrefix().size()), "buffer " + std::to_string(buffer));
+      return true;
+    } catch (const InputError& e) {
+      if (f->refusal.empty()) f->refusal = e.what();
+      if (err) *err += "refused\n";
       return false;
     }
-    const auto size = std::filesystem::file_size(path, ec);
-    if (ec || size > (uintmax_t(1) << 31)) {
-      if (err) *err += "cannot read (or larger than 2 GiB): " + path + "\n";
-      return false;
-    }
-    std::ifstream f(path, std::ios::binary);
-    out->resize(size_t(size));
-    if (!f.read(reinterpret_cast<char*>(out->data()), std::streamsize(size))) {
-      if (err) *err += "cannot read: " + path + "\n";
-      return false;
-    }
-    return true;
   };
   fs.WriteWholeFile = [](std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
     if (err) *err += "loading never writes files\n";
@@ -500,14 +611,15 @@ void parseWith(const std::string& name, bool allowExternalFiles,
   fs.user_data = &files;
   gltf.SetFsCallbacks(fs);
   std::string err, warn;
-  bool ok = parse(gltf, model, err, warn);
+  const bool ok = parse(gltf, model, err, warn);
+  if (!files.refusal.empty()) throw InputError(files.refusal);
   if (!ok) {
     // tinygltf's messages can span lines; the first line says what is wrong.
     std::string first = err.empty() ? std::string("not a glTF 2.0 file") : err.substr(0, err.find('\n'));
     // The JSON parser quotes what it last read, which can be a whole base64 buffer.
     if (auto quote = first.find("; last read:"); quote != std::string::npos) first.resize(quote);
     while (!first.empty() && (first.back() == ' ' || first.back() == '\r')) first.pop_back();
-    throw InputError(name + ": " + first);
+    throw InputError(name + ": " + clipped(first, 160));
   }
 }
 
@@ -527,39 +639,40 @@ void checkGlbContainer(const std::vector<uint8_t>& bytes, const std::string& nam
   const uint64_t length = word(8);
   if (length != bytes.size())
     fail(".glb header says " + std::to_string(length) + " bytes, the file has " + std::to_string(bytes.size()));
-  const uint64_t jsonLength = word(12);
+  const uint32_t jsonLength = word(12);
   if (std::memcmp(bytes.data() + 16, "JSON", 4) != 0) fail(".glb's first chunk is not JSON");
-  if (20 + jsonLength > length) fail(".glb's JSON chunk runs past the end of the file");
-  const uint64_t bin = 20 + jsonLength;
-  if (bin == length) return;
-  if (bin + 8 > length) fail(".glb has a cut chunk header after its JSON");
-  const uint64_t binLength = word(size_t(bin));
-  if (std::memcmp(bytes.data() + bin + 4, "BIN\0", 4) != 0) fail(".glb's second chunk is not BIN");
-  if (bin + 8 + binLength > length) fail(".glb's BIN chunk runs past the end of the file");
+  const CheckedSize bin = CheckedSize(20) + jsonLength;
+  if (!bin.fitsIn(length)) fail(".glb's JSON chunk runs past the end of the file");
+  if (bin.value() == length) return;
+  if (!(bin + 8).fitsIn(length)) fail(".glb has a cut chunk header after its JSON");
+  const uint32_t binLength = word(size_t(bin.value()));
+  if (std::memcmp(bytes.data() + bin.value() + 4, "BIN\0", 4) != 0) fail(".glb's second chunk is not BIN");
+  if (!(bin + 8 + binLength).fitsIn(length)) fail(".glb's BIN chunk runs past the end of the file");
 }
 
-// The container checked, then parsed (external files found relative to `baseDir`; none if empty).
-void parseBytes(const std::vector<uint8_t>& bytes, const std::string& name, const std::string& baseDir,
-                tinygltf::Model& model, ImageSink& sink) {
+// The container checked, then parsed (external files inside `files.folder`; none if it is empty).
+void parseBytes(const std::vector<uint8_t>& bytes, tinygltf::Model& model, ModelFiles& files) {
+  const std::string& name = files.name;
   if (bytes.empty()) throw InputError(name + ": is empty");
   const bool glb = isGlb(bytes);
   if (glb) checkGlbContainer(bytes, name);
   if (!glb && bytes[0] != '{' && bytes[0] != ' ' && bytes[0] != '\n' && bytes[0] != '\r' && bytes[0] != '\t' && bytes[0] != 0xEF)
     throw InputError(name + ": not a glTF file (neither JSON nor the binary .glb format)");
-  parseWith(name, !baseDir.empty(), [&](tinygltf::TinyGLTF& g, tinygltf::Model& m, std::string& err, std::string& warn) {
-    if (glb) return g.LoadBinaryFromMemory(&m, &err, &warn, bytes.data(), unsigned(bytes.size()), baseDir);
-    return g.LoadASCIIFromString(&m, &err, &warn, reinterpret_cast<const char*>(bytes.data()), unsigned(bytes.size()), baseDir);
-  }, model, sink);
+  uint32_t jsonLength = 0;
+  if (glb) std::memcpy(&jsonLength, bytes.data() + 12, 4);
+  const char* json = reinterpret_cast<const char*>(bytes.data()) + (glb ? 20 : 0);
+  files.bufferUris = bufferUris(json, glb ? jsonLength : bytes.size());
+  parseWith(name, [&](tinygltf::TinyGLTF& g, tinygltf::Model& m, std::string& err, std::string& warn) {
+    if (glb) return g.LoadBinaryFromMemory(&m, &err, &warn, bytes.data(), unsigned(bytes.size()), files.folder);
+    return g.LoadASCIIFromString(&m, &err, &warn, json, unsigned(bytes.size()), files.folder);
+  }, model, files);
 }
 
-// The whole of a regular file, read in one call.
-std::vector<uint8_t> readFileBytes(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw InputError(path + ": no such file");
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": not a regular file");
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec) throw InputError(path + ": cannot be read (" + ec.message() + ")");
-  if (size > (uintmax_t(1) << 31)) throw InputError(path + ": larger than 2 GiB, more than a .glb can hold");
+// The whole of a regular file, read in one call and charged to the budget.
+std::vector<uint8_t> readFileBytes(const std::string& path, MemoryBudget& budget) {
+  const uint64_t size = requireRegularFile(path);
+  if (size > (uint64_t(1) << 31)) throw InputError(path + ": larger than 2 GiB, more than a .glb can hold");
+  budget.charge(size, "the file itself");
   std::ifstream f(path, std::ios::binary);
   std::vector<uint8_t> bytes(static_cast<size_t>(size));
   if (!f.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(size)) || f.gcount() != std::streamsize(size))
@@ -572,30 +685,41 @@ std::string folderOf(const std::string& path) {
   return base.empty() ? "." : base;
 }
 
-} // namespace
-
-Scene loadGltf(const std::string& path, GltfLoadReport* report, TangentMethod tangents) {
-  return loadGltfFromMemory(readFileBytes(path), path, folderOf(path), report, tangents);
-}
-
-Scene loadGltfFromMemory(const std::vector<uint8_t>& bytes, const std::string& name, const std::string& baseDir,
-                         GltfLoadReport* reportOut, TangentMethod tangents) {
+Scene loadWithBudget(const std::vector<uint8_t>& bytes, ModelFiles& files, GltfLoadReport* reportOut, TangentMethod tangents) {
   GltfLoadReport local;
   GltfLoadReport& report = reportOut ? *reportOut : local;
   tinygltf::Model model;
-  ImageSink sink;
   auto t0 = Clock::now();
-  parseBytes(bytes, name, baseDir, model, sink);
+  parseBytes(bytes, model, files);
   report.parseMs = msSince(t0);
-  return build(name, model, sink, report, tangents);
+  return build(files.name, model, files, report, tangents);
 }
 
-ParsedGltf parseGltf(const std::string& path) {
+} // namespace
+
+Scene loadGltf(const std::string& path, GltfLoadReport* report, TangentMethod tangents, uint64_t maxBytes) {
+  MemoryBudget budget(path, decodeByteLimit(DecodeLimits{0, maxBytes}));
+  ModelFiles files{path, folderOf(path), budget};
+  return loadWithBudget(readFileBytes(path, budget), files, report, tangents);
+}
+
+Scene loadGltfFromMemory(const std::vector<uint8_t>& bytes, const std::string& name, const std::string& baseDir,
+                         GltfLoadReport* report, TangentMethod tangents, uint64_t maxBytes) {
+  MemoryBudget budget(name, decodeByteLimit(DecodeLimits{0, maxBytes}));
+  ModelFiles files{name, baseDir, budget};
+  return loadWithBudget(bytes, files, report, tangents);
+}
+
+ParsedGltf parseGltf(const std::string& path, uint64_t maxBytes) {
   ParsedGltf parsed;
-  ImageSink sink;
-  parseBytes(readFileBytes(path), path, folderOf(path), parsed.model, sink);
-  parsed.encodedImages = std::move(sink.encoded);
-  parsed.encodedImages.resize(parsed.model.images.size());
+  MemoryBudget budget(path, decodeByteLimit(DecodeLimits{0, maxBytes}));
+  ModelFiles files{path, folderOf(path), budget};
+  parseBytes(readFileBytes(path, budget), parsed.model, files);
+  files.encoded.resize(parsed.model.images.size());
+  // A rewritten model carries every image as it is, used or not.
+  for (size_t i = 0; i < parsed.model.images.size(); ++i) files.readImage(parsed.model.images[i], i);
+  parsed.encodedImages = std::move(files.encoded);
+  parsed.budgetUsed = budget.used();
   return parsed;
 }
 

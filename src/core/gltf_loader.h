@@ -37,23 +37,29 @@ constexpr int kMaxTextureSide = 16384;
 constexpr int64_t kMaxTextureTexels = int64_t(8192) * 8192;
 
 // `tangents`: the method for primitives without TANGENT (glTF asks for MikkTSpace).
+// `maxBytes`: what the file may make the loader allocate in all (its buffers, images, every
+// copy sized by a count in it; --max-memory), 0 for half of this machine's memory. External
+// files are read only from inside the model's folder, and images only if a material uses them.
 Scene loadGltf(const std::string& path, GltfLoadReport* report = nullptr,
-               TangentMethod tangents = TangentMethod::MikkTSpace);
+               TangentMethod tangents = TangentMethod::MikkTSpace, uint64_t maxBytes = 0);
 
 // The same from bytes in memory (the fuzz target); `name` is used in messages and to tell
 // .glb from .gltf when the bytes do not start with the binary magic. External files are
 // resolved relative to `baseDir` (empty: none can be found).
 Scene loadGltfFromMemory(const std::vector<uint8_t>& bytes, const std::string& name, const std::string& baseDir,
-                         GltfLoadReport* report = nullptr, TangentMethod tangents = TangentMethod::MikkTSpace);
+                         GltfLoadReport* report = nullptr, TangentMethod tangents = TangentMethod::MikkTSpace,
+                         uint64_t maxBytes = 0);
 
 // The file as tinygltf holds it, for tools that rewrite it (vkdemo tangents), parsed with the
 // same container checks and file access as loadGltf. Images are not decoded: an image that came
 // from a URI (an external file or a data URI) has its file's bytes in encodedImages[i]; one in a
-// buffer view stays in its buffer (encodedImages[i] empty).
+// buffer view stays in its buffer (encodedImages[i] empty). Every image is read, used or not
+// (a rewritten model carries them all), under the same folder rule and budget as loadGltf.
 struct ParsedGltf {
   tinygltf::Model model;
   std::vector<std::vector<unsigned char>> encodedImages;
+  uint64_t budgetUsed = 0; // charged so far against maxBytes, for the rewriting that follows
 };
-ParsedGltf parseGltf(const std::string& path);
+ParsedGltf parseGltf(const std::string& path, uint64_t maxBytes = 0);
 
 } // namespace vkdemo

@@ -1,7 +1,10 @@
 #include "core/gltf_tangents.h"
 
 #include "core/gltf_access.h"
+#include "core/checked_size.h"
 #include "core/gltf_loader.h"
+#include "core/image_io.h"
+#include "core/memory_budget.h"
 #include "core/output_file.h"
 
 #include <nlohmann/json.hpp>
@@ -102,9 +105,12 @@ const std::set<std::string> kBufferReferencingExtensions = {"KHR_draco_mesh_comp
 
 } // namespace
 
-tinygltf::Model readGltfModel(const std::string& path) {
-  ParsedGltf parsed = parseGltf(path);
+tinygltf::Model readGltfModel(const std::string& path, uint64_t maxBytes) {
+  ParsedGltf parsed = parseGltf(path, maxBytes);
   tinygltf::Model& model = parsed.model;
+  // Every view is copied into the output, used or not: each must lie inside its buffer.
+  const GltfAccess access{path, model};
+  for (size_t v = 0; v < model.bufferViews.size(); ++v) access.checkedView(int(v), "buffer view " + std::to_string(v));
   for (size_t i = 0; i < model.images.size(); ++i) {
     tinygltf::Image& image = model.images[i];
     if (image.bufferView >= 0) continue;
@@ -121,10 +127,12 @@ tinygltf::Model readGltfModel(const std::string& path) {
   return model;
 }
 
-GltfTangentReport addTangents(tinygltf::Model& model, TangentMethod method, bool force, const std::string& file) {
+GltfTangentReport addTangents(tinygltf::Model& model, TangentMethod method, bool force, const std::string& file,
+                              uint64_t maxBytes) {
   GltfTangentReport report;
   model.buffers.emplace_back();
-  Rewriter R{{file, model}, model, int(model.buffers.size() - 1)};
+  MemoryBudget budget(file, decodeByteLimit(DecodeLimits{0, maxBytes}));
+  Rewriter R{{file, model, &budget}, model, int(model.buffers.size() - 1)};
   for (size_t mi = 0; mi < model.meshes.size(); ++mi) {
     tinygltf::Mesh& mesh = model.meshes[mi];
     for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
@@ -326,7 +334,7 @@ void pack(tinygltf::Model& model, const std::string& file) {
     const tinygltf::BufferView& view = model.bufferViews[i];
     if (view.buffer < 0 || size_t(view.buffer) >= model.buffers.size())
       throw InputError(file + ": buffer view " + std::to_string(i) + ": buffer " + std::to_string(view.buffer) + " does not exist");
-    if (uint64_t(view.byteOffset) + view.byteLength > model.buffers[size_t(view.buffer)].data.size())
+    if (!(CheckedSize(view.byteOffset) + view.byteLength).fitsIn(model.buffers[size_t(view.buffer)].data.size()))
       throw InputError(file + ": buffer view " + std::to_string(i) + " runs past the end of its buffer");
   }
   tinygltf::Buffer packed;
@@ -350,10 +358,12 @@ void pack(tinygltf::Model& model, const std::string& file) {
     packed.data = std::move(model.buffers[size_t(whole)].data);
   } else {
     whole = -1;
-    size_t total = 0;
+    // Views may overlap: their copies can add up to far more than the buffers hold.
+    CheckedSize total = 0;
     for (size_t i = 0; i < nViews; ++i)
-      if (newView[i] == 0) total = alignUp(total, 4) + model.bufferViews[i].byteLength;
-    packed.data.reserve(total);
+      if (newView[i] == 0) total = total + 3 + model.bufferViews[i].byteLength;
+    MemoryBudget(file, decodeByteLimit({})).charge(total, "the packed buffer views");
+    packed.data.reserve(size_t(total.value()));
   }
   std::vector<tinygltf::BufferView> views;
   for (size_t i = 0; i < nViews; ++i) {

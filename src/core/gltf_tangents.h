@@ -17,7 +17,7 @@ namespace vkdemo {
 // parseGltf (core/gltf_loader.h), then every image that came from a URI (external file or data
 // URI) moved into a buffer view of its own, with its bytes unchanged, so that the Model alone
 // holds the whole file and can be written anywhere.
-tinygltf::Model readGltfModel(const std::string& path);
+tinygltf::Model readGltfModel(const std::string& path, uint64_t maxBytes = 0);
 
 struct GltfTangentReport {
   size_t primitivesProcessed = 0; // TANGENT added (or, with force, replaced)
@@ -39,7 +39,8 @@ struct GltfTangentReport {
 // nothing uses any more are dropped by writeGltfModel.
 // Tangents follow the texture coordinates of the primitive's normal texture (TEXCOORD_0 unless
 // it says otherwise). `file` names the model in messages; bad data is an InputError.
-GltfTangentReport addTangents(tinygltf::Model& model, TangentMethod method, bool force, const std::string& file);
+GltfTangentReport addTangents(tinygltf::Model& model, TangentMethod method, bool force, const std::string& file,
+                              uint64_t maxBytes = 0);
 
 // Writes `model` to `path`: .glb (one file), or .gltf with its buffer beside it as NAME.bin.
 // Buffers are packed into one, without accessors and buffer views no part of the file refers

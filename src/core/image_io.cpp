@@ -1,6 +1,7 @@
 #include "core/image_io.h"
 
 #include "core/huge_pages.h"
+#include "core/input_file.h"
 #include "core/output_file.h"
 #include "core/png_decoder.h"
 #include "core/png_encoder.h"
@@ -201,42 +202,72 @@ uint64_t decodeByteLimit(const DecodeLimits& limits) {
   return uint64_t(pages) * uint64_t(pageSize) / 2;
 }
 
-void readImageInBands(const std::string& path, const DecodeLimits& limits, uint64_t keptBytesPerTexel,
-                      const std::string& kind, const std::function<int(const OIIO::ImageSpec&)>& start,
-                      const std::function<void(int, int, const float*)>& band) {
-  // Only a regular file has an end: /dev/zero or a pipe would keep a format probe reading forever.
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0)
-    throw InputError(path + (errno == ENOENT ? std::string(": no such file") : ": cannot open (" + std::string(std::strerror(errno)) + ")"));
-  if (S_ISDIR(st.st_mode)) throw InputError(path + ": is a folder, not an image");
-  if (!S_ISREG(st.st_mode)) throw InputError(path + ": is not a regular file (a device, pipe or socket is not an image)");
-  // PNGs as vkdemo writes them go through its own decoder; everything else through OpenImageIO.
+namespace {
+
+// An image opened by the one guard every reader goes through: a PNG vkdemo's decoder takes, or
+// an OpenImageIO reader (from the file, or from memory through `memory`).
+struct OpenedImage {
   std::unique_ptr<PngDecoder> png;
-  if (st.st_size >= 8) {
+  std::unique_ptr<OIIO::Filesystem::IOMemReader> memory;
+  std::unique_ptr<OIIO::ImageInput> in;
+};
+
+OpenedImage openImageFile(const std::string& path) {
+  // Only a regular file has an end: /dev/zero or a pipe would keep a format probe reading forever.
+  const uint64_t size = requireRegularFile(path);
+  OpenedImage image;
+  if (size >= 8) {
     std::ifstream f(path, std::ios::binary);
     char magic[8] = {};
-    if (f.read(magic, 8) && std::memcmp(magic, "\x76\x2f\x31\x01", 4) == 0) checkExrHeader(f, uint64_t(st.st_size), path);
+    if (f.read(magic, 8) && std::memcmp(magic, "\x76\x2f\x31\x01", 4) == 0) checkExrHeader(f, size, path);
     // OpenImageIO 2.4's DPX reader allocates what the header claims (2.8 GB for a fuzzed file)
     // inside open(), before any size can be checked: DPX is refused.
     if (std::memcmp(magic, "SDPX", 4) == 0 || std::memcmp(magic, "XPDS", 4) == 0)
       throw InputError(path + ": DPX files are not read (convert to PNG, TIFF or EXR)");
-    if (std::memcmp(magic, "\x89PNG\r\n\x1a\n", 8) == 0 && st.st_size < (off_t(1) << 31)) {
-      std::vector<uint8_t> bytes = largeVector<uint8_t>(static_cast<size_t>(st.st_size));
+    if (std::memcmp(magic, "\x89PNG\r\n\x1a\n", 8) == 0 && size < (uint64_t(1) << 31)) {
+      std::vector<uint8_t> bytes = largeVector<uint8_t>(static_cast<size_t>(size));
       std::memcpy(bytes.data(), magic, 8);
       if (!f.read(reinterpret_cast<char*>(bytes.data()) + 8, std::streamsize(bytes.size() - 8)))
         throw InputError(path + ": cannot read (" + std::strerror(errno) + ")");
-      png = PngDecoder::open(std::move(bytes));
+      image.png = PngDecoder::open(std::move(bytes));
     }
   }
-  std::unique_ptr<OIIO::ImageInput> in;
+  if (!image.png) {
+    image.in = guardedRead(path, [&] { return OIIO::ImageInput::open(path); });
+    if (!image.in) throw InputError(path + ": cannot read as an image (" + oiioError("unknown format") + ")");
+  }
+  return image;
+}
+
+// glTF allows PNG and JPEG (and WebP by extension); nothing else reaches a reader from memory.
+OpenedImage openImageBytes(const std::string& name, const std::vector<uint8_t>& bytes) {
+  const uint8_t* b = bytes.data();
+  const size_t n = bytes.size();
+  const char* ext = n >= 8 && std::memcmp(b, "\x89PNG\r\n\x1a\n", 8) == 0                              ? "png"
+                    : n >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF                              ? "jpg"
+                    : n >= 12 && std::memcmp(b, "RIFF", 4) == 0 && std::memcmp(b + 8, "WEBP", 4) == 0 ? "webp"
+                                                                                                         : nullptr;
+  if (!ext) throw InputError(name + ": not a PNG, JPEG or WebP image");
+  OpenedImage image;
+  if (std::strcmp(ext, "png") == 0) image.png = PngDecoder::open(bytes);
+  if (!image.png) {
+    image.memory = std::make_unique<OIIO::Filesystem::IOMemReader>(const_cast<uint8_t*>(b), n);
+    image.in = guardedRead(name, [&] { return OIIO::ImageInput::open(std::string("memory.") + ext, nullptr, image.memory.get()); });
+    if (!image.in) throw InputError(name + ": cannot decode (" + oiioError("unknown format") + ")");
+  }
+  return image;
+}
+
+void readOpenedInBands(const std::string& path, OpenedImage& opened, const DecodeLimits& limits, uint64_t keptBytesPerTexel,
+                       const std::string& kind, const std::function<int(const OIIO::ImageSpec&)>& start,
+                       const std::function<void(int, int, const float*)>& band) {
+  std::unique_ptr<PngDecoder>& png = opened.png;
+  std::unique_ptr<OIIO::ImageInput>& in = opened.in;
   OIIO::ImageSpec pngSpec;
   if (png) {
     pngSpec = OIIO::ImageSpec(png->width(), png->height(), png->channels(),
                               png->bits() == 8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16);
     if (png->channels() == 2 || png->channels() == 4) pngSpec.alpha_channel = png->channels() - 1;
-  } else {
-    in = guardedRead(path, [&] { return OIIO::ImageInput::open(path); });
-    if (!in) throw InputError(path + ": cannot read as an image (" + oiioError("unknown format") + ")");
   }
   const OIIO::ImageSpec& spec = png ? pngSpec : in->spec();
   if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
@@ -313,6 +344,23 @@ void readImageInBands(const std::string& path, const DecodeLimits& limits, uint6
     band(y0, y1, buffer.data());
   }
   if (in) in->close();
+}
+
+} // namespace
+
+void readImageInBands(const std::string& path, const DecodeLimits& limits, uint64_t keptBytesPerTexel,
+                      const std::string& kind, const std::function<int(const OIIO::ImageSpec&)>& start,
+                      const std::function<void(int, int, const float*)>& band) {
+  OpenedImage image = openImageFile(path);
+  readOpenedInBands(path, image, limits, keptBytesPerTexel, kind, start, band);
+}
+
+void readImageInBands(const std::string& name, const std::vector<uint8_t>& bytes, const DecodeLimits& limits,
+                      uint64_t keptBytesPerTexel, const std::string& kind,
+                      const std::function<int(const OIIO::ImageSpec&)>& start,
+                      const std::function<void(int, int, const float*)>& band) {
+  OpenedImage image = openImageBytes(name, bytes);
+  readOpenedInBands(name, image, limits, keptBytesPerTexel, kind, start, band);
 }
 
 HeightField readHeightField(const std::string& path, Channel channel, const DecodeLimits& limits) {

@@ -2,6 +2,7 @@
 // Inputs are checked before anything is allocated for them (DecodeLimits). Outputs go through
 // OutputFile (core/output_file.h): every byte checked, renamed into place when complete.
 #pragma once
+#include "core/errors.h"
 #include "core/heightfield.h"
 
 #include <OpenImageIO/imageio.h>
@@ -11,13 +12,9 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace vkdemo {
-
-// "FILE: what is wrong" — the one line a user sees.
-struct InputError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
 
 enum class Channel { Luma, R, G, B, A };
 
@@ -31,14 +28,21 @@ struct DecodeLimits {
 // maxBytes resolved: half of the physical memory (8 GiB where it cannot be read).
 uint64_t decodeByteLimit(const DecodeLimits& limits);
 
-// The decoding every image reader shares: `path` must be a regular file holding a 2D image that
-// OpenImageIO reads; what its header declares is checked against `limits` (counting
-// `keptBytesPerTexel` bytes a texel that the caller keeps, plus the decoding buffers) before
-// anything is allocated. `start` sees the header and returns how many channels to decode (it
-// may throw); `band` then gets the rows [y0, y1) in order, that many floats a texel. `kind`
-// names what the caller reads ("height fields"), for the error on volume images.
+// The one guard and decoding every image reader goes through (heights, normal maps,
+// environments, glTF textures): `path` must be a regular file holding a 2D image that
+// OpenImageIO reads (EXR headers checked, DPX refused, PNGs through vkdemo's own decoder); what
+// its header declares is checked against `limits` (counting `keptBytesPerTexel` bytes a texel
+// that the caller keeps, plus the decoding buffers) before anything is allocated. `start` sees
+// the header and returns how many channels to decode (it may throw); `band` then gets the rows
+// [y0, y1) in order, that many floats a texel. `kind` names what the caller reads ("height
+// fields"), for the error on volume images. What a reader throws is an InputError naming the file.
 void readImageInBands(const std::string& path, const DecodeLimits& limits, uint64_t keptBytesPerTexel,
                       const std::string& kind, const std::function<int(const OIIO::ImageSpec&)>& start,
+                      const std::function<void(int y0, int y1, const float* rows)>& band);
+// The same for an image in memory (a glTF's), named `name` in messages: PNG, JPEG or WebP only.
+void readImageInBands(const std::string& name, const std::vector<uint8_t>& bytes, const DecodeLimits& limits,
+                      uint64_t keptBytesPerTexel, const std::string& kind,
+                      const std::function<int(const OIIO::ImageSpec&)>& start,
                       const std::function<void(int y0, int y1, const float* rows)>& band);
 
 // Any format OpenImageIO reads, from a regular file. Grey images are heights directly; colour
