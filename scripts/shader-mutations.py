@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-# The one-line shader bugs of the README's "One-line bugs the render tests catch": applies each
+# The one-line shader bugs of docs/testing.md's "One-line bugs the render tests catch": applies each
 # alone, rebuilds build/, runs the tests meant to catch it, restores the file. Usage:
 # scripts/shader-mutations.py [INDEX ...] (default: all). Takes about a minute per bug on lavapipe.
 import subprocess, os, sys

@@ -1,4 +1,4 @@
-// Hostile glTF files (README, "What vkdemo promises"): each class of crafted file that once
+// Hostile glTF files (docs/promises.md): each class of crafted file that once
 // crashed vkdemo, read memory it should not, read a file outside the model's folder or allocated
 // what a count declared, refused with one line by the loader and by every command that reads
 // models (render, tangents, bake), no output left. The files are written here with nlohmann's

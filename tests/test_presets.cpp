@@ -1,5 +1,5 @@
 // The built-in scene's defaults teach and `--preset grazing` shows each technique's failure
-// (README, "The default view" and "Where each technique fails"), measured on the renders
+// (docs/techniques.md, "The default view" and "Where each technique fails"), measured on the renders
 // themselves; explicit options override a preset's parts.
 #include "core/builtin_scene.h"
 #include "core/environment.h"
@@ -84,7 +84,7 @@ protected:
 // At the default view each panel of `--mode compare` differs visibly from the one before (the
 // old default, depth 0.025 from 4.6 units, gave 3–6.5/255 on the measure), and
 // displacement, the panel presented as the true geometry, is the closest to the reference.
-// At the size of the figure's panels (640×360) and the README table's reference (level 64):
+// At the size of the figure's panels (640×360) and docs/techniques.md's table's reference (level 64):
 // at 320×180 adaptive displacement's vertices are twice as sparse on the relief, and its lead
 // over POM (7.50 against 7.55) is too thin to test.
 TEST_F(PresetTest, DefaultViewShowsEachStep) {

@@ -151,7 +151,7 @@ TEST_F(RenderTest, BumpMatchesNormalMapping) {
 // SPEC.md §1: every mode approximates the displaced surface. With displacement at a high fixed
 // level as the reference, each cheaper technique is further from it: pom < parallax < normal < diffuse.
 // One pixel metric ranks so only for shallow relief seen from afar (at depth 0.05 the right normal
-// in the wrong place costs more than none: README, "What each technique fixes"), so this pins
+// in the wrong place costs more than none: docs/techniques.md), so this pins
 // the view that was the default when the ladder was measured.
 TEST_F(RenderTest, ApproximationLadderAgainstDisplacement) {
   RenderSettings shallow;

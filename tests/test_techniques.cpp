@@ -1,4 +1,4 @@
-// What each technique gets right (README, "What each technique fixes"): the per-technique
+// What each technique gets right (docs/techniques.md, "What each technique fixes"): the per-technique
 // table's ordering where the theory says it must hold, and the shading frame against a CPU
 // reference on a plain and on a mirrored (w = −1) surface.
 #include "core/builtin_scene.h"
@@ -36,7 +36,7 @@ class TechniqueTest : public GpuTest {
 protected:
   // Each mode of `modes` against displacement at level 64, the scene set up at `depth`.
   // Displacement at level 32 is the reference here: its vertices are still several to a pixel at
-  // 320×180 (the README's table uses 64 at 640×360), for a quarter of the cost.
+  // 320×180 (docs/techniques.md's table uses 64 at 640×360), for a quarter of the cost.
   std::map<RenderMode, TechniqueErrors> measure(const Scene& scene, int texels, float depth, glm::vec3 camera,
                                                 const std::vector<RenderMode>& modes, bool seedFrame = false) {
     FrameSetup debugSetup, colourSetup;
@@ -72,7 +72,7 @@ TEST_F(TechniqueTest, EachTechniqueFixesWhatItClaims) {
   static Scene scene = makeBuiltinScene();
   const std::vector<RenderMode> modes = {RenderMode::Diffuse, RenderMode::Normal,   RenderMode::Parallax,
                                          RenderMode::Steep,   RenderMode::Pom,      RenderMode::Displacement};
-  // Shallow relief from afar (the old default view), and deep relief close up (the README's table has all four).
+  // Shallow relief from afar (the old default view), and deep relief close up (docs/techniques.md has all four).
   for (auto [depth, camera] : {std::pair{0.025f, kFarCamera}, std::pair{0.05f, kCloseCamera}}) {
       SCOPED_TRACE("depth " + std::to_string(depth) + ", camera distance " + std::to_string(camera.z));
       auto e = measure(scene, 1024, depth, camera, modes);

@@ -21,7 +21,7 @@ struct SurfacePbr {
 // for Blinn-Phong of exponent s, whose angular variance is 1/s). In Beckmann terms (GGX's
 // match near its peak; s = 2/α² − 2, Walter et al. 2007) a lobe's slope variance is α²/2, which
 // gives α'² = α² + 2σ² (also Hery et al. 2014, "Geometry into Shading", eq. 3). Measured against
-// a supersampled far view of the cobbles (tests/test_specular_aa.cpp, README), half of that,
+// a supersampled far view of the cobbles (tests/test_specular_aa.cpp, docs/techniques.md), half of that,
 // α'² = α² + σ², is closer: at 20° above the slab 2σ² made the error 0.87× and bump's 1.36×
 // that without anti-aliasing, σ² 0.36× and 0.67×; at 35° both do about 0.3×. Two reasons push
 // the same way: trilinear filtering picks its level from the footprint's long axis, so at

@@ -1,4 +1,4 @@
-// `vkdemo compare-report`: the per-technique table of the README. Each mode is measured on what
+// `vkdemo compare-report`: the per-technique table of docs/techniques.md. Each mode is measured on what
 // it claims (shading normal, texture position, silhouette) against displacement at level 64,
 // at two relief depths and two views (gpu/technique_report.h).
 #include "cli/commands.h"

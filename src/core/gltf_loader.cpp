@@ -273,7 +273,7 @@ std::string urlDecode(const std::string& s) {
 
 bool isDataUri(const std::string& uri) { return uri.rfind("data:", 0) == 0; }
 
-// A model's external files (README, "What vkdemo promises"): a URI names a file inside the
+// A model's external files (docs/promises.md): a URI names a file inside the
 // model's own folder, or it is refused before anything is opened. Buffers are read by tinygltf
 // through the callbacks below; images only once the materials say they are used (readImage).
 // Every file read is charged to the budget first.

@@ -8,9 +8,9 @@
 
 namespace vkdemo {
 
-// The built-in scene's defaults, chosen by measurement (README, "The default view and --preset
-// grazing"): close enough and deep enough that each step of the compare figure shows (normal
-// mapping against POM 22.7/255, twice the old default's 10.9), with the whole cylinder in view.
+// The built-in scene's defaults, chosen by measurement (docs/techniques.md, "The default view and
+// --preset grazing"): close enough and deep enough that each step of the compare figure shows
+// (normal mapping against POM 22.7/255, twice the old default's 10.9), with the whole cylinder in view.
 struct ViewSettings {
   glm::vec2 light{-60.0f, 25.0f};          // azimuth, elevation in degrees
   glm::vec3 camera{25.0f, 22.0f, 3.2f};    // azimuth, elevation in degrees, distance in world units
@@ -35,7 +35,7 @@ struct ViewPreset {
   float reliefDepth;
 };
 // "default": the defaults above. "grazing": a low view and light where each technique's failure
-// shows (README, the same section).
+// shows (docs/techniques.md, the same section).
 const std::vector<ViewPreset>& viewPresets();
 // Throws with the list of names when `name` is not a preset.
 const ViewPreset& viewPreset(const std::string& name);

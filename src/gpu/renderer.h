@@ -35,7 +35,7 @@ struct RenderSettings {
   bool shadows = false;             // pom self-shadowing
   float tessLevel = 0.0f;           // displacement: fixed level, 0 = adaptive
   // Displacement, adaptive: target edge length in pixels. 3: the least at which adaptive
-  // displacement is closer to level 64 than POM at the default view (README, per-technique table).
+  // displacement is closer to level 64 than POM at the default view (docs/techniques.md).
   float edgePx = 3.0f;
   ViewSettings view;
   DebugChannel debug = DebugChannel::None;

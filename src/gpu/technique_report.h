@@ -1,4 +1,4 @@
-// The per-technique table (README, `vkdemo compare-report`): each mode measured on what it
+// The per-technique table (docs/techniques.md, `vkdemo compare-report`): each mode measured on what it
 // claims against displacement at a high fixed level, the surface every mode approximates.
 #pragma once
 #include "core/technique_metrics.h"
