@@ -61,9 +61,22 @@ else()
   # One ctest test per suite, in one process (tests/add_suite_tests.cmake says why). A single test:
   # build/tests/vkdemo_tests --gtest_filter=Suite.Name, with the environment above.
   set(SUITE_TESTS_FILE ${CMAKE_CURRENT_BINARY_DIR}/vkdemo_suite_tests.cmake)
+  # The fast tier (`ctest -L fast`, docs/testing.md): the suites that check each subsystem in a
+  # few seconds each, for the edit-test loop; the whole suite stays what CI runs.
+  set(FAST_SUITES
+    PngDecoder PngEncoder OutputFileTest TemporaryNames OutputNames DecodeLimitsTest Signals # io
+    Tangents Both/TangentMethods Shapes                                  # meshes and tangent frames
+    NormalsCpu HeightsCpu Material ReliefDepthTest                       # maps, material, scene
+    GltfLoad TangentsGltf                                                # glTF
+    BakeRaster BakeFrame BakePadding BakeFlat BakeCurved                 # baking
+    VkCheck GpuErrors PipelineCache PipelineCacheGpu RenderDraws RenderModes RenderGoldens
+    LightingTest SpecularAaTest                                          # gpu and rendering
+    OptionRule ViewerControls Swapchain WindowCli)                       # command line and window
+  string(REPLACE ";" "," FAST_SUITES_ARG "${FAST_SUITES}")
   add_custom_command(TARGET vkdemo_tests POST_BUILD
     COMMAND ${CMAKE_COMMAND} -D TEST_EXECUTABLE=$<TARGET_FILE:vkdemo_tests> -D OUTPUT=${SUITE_TESTS_FILE}
             -D WORKING_DIRECTORY=${CMAKE_CURRENT_BINARY_DIR} "-DTEST_ENV=${TEST_ENV}" -D TIMEOUT=1800
+            -D FAST_SUITES=${FAST_SUITES_ARG}
             -P ${CMAKE_CURRENT_SOURCE_DIR}/add_suite_tests.cmake
     VERBATIM)
   # Before the first build there is no list: ctest then shows one failing test saying so.
@@ -79,6 +92,7 @@ if(SPIRV_VAL)
   foreach(spv ${spv_files})
     get_filename_component(name ${spv} NAME)
     add_test(NAME spirv-val.${name} COMMAND ${SPIRV_VAL} --target-env vulkan1.3 ${spv})
+    set_tests_properties(spirv-val.${name} PROPERTIES LABELS fast)
   endforeach()
 else()
   message(FATAL_ERROR "spirv-val (package spirv-tools) is needed for the tests")

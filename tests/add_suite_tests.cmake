@@ -3,7 +3,8 @@
 # process. Why not one process per test: before main() runs, each process spends about 0.5 s of
 # CPU in the dynamic loader, binding the ~270 shared libraries that Debian's OpenImageIO brings;
 # for 160 tests that was most of a warm `ctest -j2` on two cores.
-# Inputs: TEST_EXECUTABLE, OUTPUT, WORKING_DIRECTORY, TEST_ENV (a list), TIMEOUT.
+# Inputs: TEST_EXECUTABLE, OUTPUT, WORKING_DIRECTORY, TEST_ENV (a list), TIMEOUT, FAST_SUITES
+# (comma-separated: those suites get the label "fast", for `ctest -L fast`).
 execute_process(COMMAND "${TEST_EXECUTABLE}" --gtest_list_tests
                 OUTPUT_VARIABLE listing ERROR_VARIABLE errors RESULT_VARIABLE result)
 if(NOT result EQUAL 0)
@@ -22,10 +23,16 @@ list(REMOVE_DUPLICATES suites)
 if(NOT suites)
   message(FATAL_ERROR "${TEST_EXECUTABLE} lists no tests")
 endif()
+string(REPLACE "," ";" FAST_SUITES "${FAST_SUITES}")
 set(script "")
 foreach(suite IN LISTS suites)
+  set(labels "")
+  list(FIND FAST_SUITES "${suite}" fast)
+  if(fast GREATER -1)
+    set(labels " LABELS fast")
+  endif()
   string(APPEND script "add_test([=[${suite}]=] [=[${TEST_EXECUTABLE}]=] [=[--gtest_filter=${suite}.*]=])\n"
          "set_tests_properties([=[${suite}]=] PROPERTIES WORKING_DIRECTORY [=[${WORKING_DIRECTORY}]=] "
-         "ENVIRONMENT [=[${TEST_ENV}]=] TIMEOUT ${TIMEOUT})\n")
+         "ENVIRONMENT [=[${TEST_ENV}]=] TIMEOUT ${TIMEOUT}${labels})\n")
 endforeach()
 file(WRITE "${OUTPUT}" "${script}")

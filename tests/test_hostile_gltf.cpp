@@ -229,11 +229,12 @@ TEST(HostileGltf, FilesOutsideTheModelsFolderAreNeverRead) {
         writeText(path, j.dump());
       }
       expectRefused(path, says);
-      const std::vector<std::vector<std::string>> commands = {
-          {"--model", path, "--mode", "normal", "--size", "16x16", "-o", dir.path("out.png")},
-          {"tangents", path, "-o", dir.path("out.gltf")},
-          {"bake", "--high", path, "--low", path, "--size", "16", "-o", dir.path("out.png")},
-      };
+      // Every command for the first URI; `tangents`, which embeds what it reads, for all of them.
+      std::vector<std::vector<std::string>> commands = {{"tangents", path, "-o", dir.path("out.gltf")}};
+      if (n <= 2) {
+        commands.push_back({"--model", path, "--mode", "normal", "--size", "16x16", "-o", dir.path("out.png")});
+        commands.push_back({"bake", "--high", path, "--low", path, "--size", "16", "-o", dir.path("out.png")});
+      }
       for (const auto& args : commands) {
         FaultRun r = runVkdemoWith(args, {.timeoutSeconds = 60, .cwd = dir.path("cwd")});
         EXPECT_EQ(r.exitCode, 1) << args[0] << " " << what << "\n" << r.err;
