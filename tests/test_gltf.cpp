@@ -5,6 +5,7 @@
 #include "core/gltf_loader.h"
 #include "core/image_io.h"
 #include "gpu/frame.h"
+#include "gltf_test_util.h"
 #include "test_util.h"
 
 #include <OpenImageIO/imagebuf.h>
@@ -23,26 +24,6 @@ const std::string kAssets = std::string(VKDEMO_SOURCE_DIR) + "/assets/gltf/";
 std::string asset(const std::string& model, const std::string& file) { return kAssets + model + "/" + file; }
 
 // ---- writing small glTF files ----------------------------------------------------------------
-std::string base64(const std::vector<uint8_t>& bytes) {
-  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  for (size_t i = 0; i < bytes.size(); i += 3) {
-    uint32_t v = uint32_t(bytes[i]) << 16 | (i + 1 < bytes.size() ? uint32_t(bytes[i + 1]) << 8 : 0) |
-                 (i + 2 < bytes.size() ? bytes[i + 2] : 0);
-    out += table[(v >> 18) & 63];
-    out += table[(v >> 12) & 63];
-    out += i + 1 < bytes.size() ? table[(v >> 6) & 63] : '=';
-    out += i + 2 < bytes.size() ? table[v & 63] : '=';
-  }
-  return out;
-}
-
-template <typename T> void append(std::vector<uint8_t>& buf, const std::vector<T>& values) {
-  const size_t at = buf.size();
-  buf.resize(at + values.size() * sizeof(T));
-  std::memcpy(buf.data() + at, values.data(), values.size() * sizeof(T));
-}
-
 void writeText(const std::string& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;
 }
