@@ -29,3 +29,16 @@ vkdemo_add_fuzzer(gltf
   SOURCES ${CMAKE_SOURCE_DIR}/src/core/gltf_loader.cpp
   LIBS vkdemo_core)
 # tests/fuzz/gltf/corpus/ was written by tests/fuzz/gltf/make_seeds.py.
+
+# The structure-aware glTF target: the loader as `vkdemo bake` reads meshes and `vkdemo tangents`'
+# reader and writer, with a mutator that edits the JSON (gltf_struct/gltf_mutator.h) and a guard
+# on every file opened (gltf_struct/open_guard.h). Those two are the harness's own, built without
+# coverage instrumentation: the fuzzer is guided by the loader's branches only.
+vkdemo_add_fuzzer(gltf_struct
+  SOURCES ${CMAKE_SOURCE_DIR}/src/core/gltf_loader.cpp ${CMAKE_SOURCE_DIR}/src/core/gltf_access.cpp
+          ${CMAKE_SOURCE_DIR}/src/core/gltf_tangents.cpp
+  LIBS vkdemo_core)
+add_library(fuzz_gltf_struct_harness STATIC gltf_struct/gltf_mutator.cpp gltf_struct/open_guard.cpp)
+target_link_libraries(fuzz_gltf_struct_harness PUBLIC nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+target_link_libraries(fuzz_gltf_struct PRIVATE fuzz_gltf_struct_harness)
+# tests/fuzz/gltf_struct/corpus/ was written by tests/fuzz/gltf_struct/make_seeds.py.
