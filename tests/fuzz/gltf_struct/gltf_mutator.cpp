@@ -274,7 +274,9 @@ const std::map<std::string, std::vector<json>>& enumerations() {
 }
 
 // URIs that leave the model's folder (its parent holds kSecretName), in the spellings a decoder
-// might normalise late: percent-encoded, backslashes, doubled dots, absolute, file: scheme.
+// might normalise late: percent-encoded, backslashes, doubled dots, absolute, file: scheme; and
+// names that exist in the repository's root, where run.sh runs (tinygltf also looks for a file
+// in the working folder).
 const std::vector<std::string>& uris() {
   static const std::vector<std::string> values = [] {
     const std::string s = kSecretName, t = kTextureName;
@@ -283,9 +285,9 @@ const std::vector<std::string>& uris() {
         "....//" + s, "./../" + s, "out/../../" + s, "model/../../" + s, "file:../" + s, "/etc/passwd",
         "../../../../../../../../../../../../etc/passwd", "..%2F..%2F..%2F..%2F..%2F..%2F..%2F..%2Fetc%2Fpasswd",
         "file:///etc/passwd", "%2Fetc%2Fpasswd", t, "./" + t, "%74exture.png", "out/../" + t, t + "%00.bin",
-        "missing.png", "", "%", "%zz", "%00", ".", "..", "/", "out", "data:", "data:image/png;base64,",
-        "data:application/octet-stream;base64,!!!!", "data:application/octet-stream,AAAA", "data:;base64,QUJD",
-        "data:image/png;base64,iVBORw0KGgo="};
+        "missing.png", "README.md", "CMakeLists.txt", "", "%", "%zz", "%00", ".", "..", "/", "out", "data:",
+        "data:image/png;base64,", "data:application/octet-stream;base64,!!!!", "data:application/octet-stream,AAAA",
+        "data:;base64,QUJD", "data:image/png;base64,iVBORw0KGgo="};
   }();
   return values;
 }
@@ -386,7 +388,9 @@ bool mutateView(Doc& doc, Rng& rng) {
   }
   case 1: (*view)["byteOffset"] = interestingNumber(rng, (*view)["byteOffset"]); break;
   case 2: (*view)["byteLength"] = interestingNumber(rng, (*view)["byteLength"]); break;
-  case 3: (*view)["byteStride"] = rng.pickOf<json>({0, 1, 2, 3, 4, 5, 6, 8, 12, 16, 252, 255, 256, uint64_t(1) << 31, -4}); break;
+  case 3:
+    (*view)["byteStride"] = rng.pickOf<json>({0, 1, 2, 3, 4, 5, 6, 8, 12, 16, 252, 255, 256, uint64_t(1) << 31, -4});
+    break;
   default: (*view)["buffer"] = referenceInto(rng, countOf(doc.gltf, "buffers")); break;
   }
   return true;
