@@ -76,8 +76,7 @@ void tangentsWriter(const std::string& path, const std::string& output) {
 } // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  const std::string pattern = (std::filesystem::temp_directory_path() / "vkdemo-fuzz-gltf-struct-XXXXXX").string();
-  std::string name = pattern;
+  std::string name = (std::filesystem::temp_directory_path() / "vkdemo-fuzz-gltf-struct-XXXXXX").string();
   if (!::mkdtemp(name.data())) std::abort();
   rootFolder = std::filesystem::canonical(name).string();
   modelFolder = rootFolder + "/model";
@@ -108,6 +107,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     tangentsWriter(input, output);
   } catch (const vkdemo::InputError&) {
   }
+  // Gone before the next input, which could otherwise name it in a URI.
+  ::unlink(input.c_str());
   return 0;
 }
 
