@@ -4,6 +4,8 @@
 // models (render, tangents, bake), no output left. The files are written here with nlohmann's
 // JSON, independently of vkdemo's own glTF writer.
 #include "core/gltf_loader.h"
+#include "core/gltf_tangents.h"
+#include "core/output_file.h"
 #include "core/image_io.h"
 #include "process_util.h"
 #include "gltf_test_util.h"
@@ -355,6 +357,39 @@ TEST(HostileGltf, LongValuesAreCutInMessages) {
   EXPECT_EQ(n.exitCode, 1);
   EXPECT_LT(n.err.size(), 300u) << n.err.substr(0, 400);
   EXPECT_NE(n.err.find("nnn..."), std::string::npos) << n.err.substr(0, 400);
+}
+
+// Every finding of the structure-aware fuzzer (tests/fuzz/gltf_struct/corpus/finding-*), read as
+// `bake` and `tangents` read models, outside the sanitizers too: refused with an InputError and
+// nothing else (tinygltf's own std::out_of_range on an empty BIN chunk among them).
+TEST(HostileGltf, FuzzFindingsAreRefusedCleanly) {
+  TempDir dir;
+  fs::create_directories(dir.path("model/out"));
+  const fs::path corpus = fs::path(VKDEMO_SOURCE_DIR) / "tests/fuzz/gltf_struct/corpus";
+  int findings = 0;
+  for (const auto& entry : fs::directory_iterator(corpus)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("finding-", 0) != 0) continue;
+    ++findings;
+    SCOPED_TRACE(name);
+    const std::string path = dir.path("model/" + name);
+    fs::copy_file(entry.path(), path, fs::copy_options::overwrite_existing);
+    for (int reader = 0; reader < 2; ++reader) {
+      try {
+        if (reader == 0) {
+          loadGltf(path, nullptr, TangentMethod::MikkTSpace, uint64_t(64) << 20);
+        } else {
+          tinygltf::Model m = readGltfModel(path, uint64_t(64) << 20);
+          addTangents(m, TangentMethod::MikkTSpace, true, path, uint64_t(64) << 20);
+          writeGltfModelUncommitted(m, dir.path("model/out/o.glb"));
+        }
+      } catch (const InputError&) {
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << (reader ? "tangents: " : "loader: ") << "not an InputError: " << e.what();
+      }
+    }
+  }
+  EXPECT_GE(findings, 10);
 }
 
 } // namespace vkdemo::test

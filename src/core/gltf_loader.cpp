@@ -611,7 +611,13 @@ void parseWith(const std::string& name, const std::function<bool(tinygltf::TinyG
   fs.user_data = &files;
   gltf.SetFsCallbacks(fs);
   std::string err, warn;
-  const bool ok = parse(gltf, model, err, warn);
+  bool ok = false;
+  try {
+    ok = parse(gltf, model, err, warn);
+  } catch (const std::exception& e) {
+    // tinygltf 2.7 can throw on a damaged .glb (std::out_of_range on an empty BIN; the fuzzer).
+    throw InputError(name + ": not a valid glTF file (its parser failed: " + clipped(e.what(), 120) + ")");
+  }
   if (!files.refusal.empty()) throw InputError(files.refusal);
   if (!ok) {
     // tinygltf's messages can span lines; the first line says what is wrong.

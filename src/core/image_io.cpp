@@ -251,9 +251,17 @@ OpenedImage openImageBytes(const std::string& name, const std::vector<uint8_t>& 
   OpenedImage image;
   if (std::strcmp(ext, "png") == 0) image.png = PngDecoder::open(bytes);
   if (!image.png) {
+    // The format's own reader, given the bytes: ImageInput::open would, on a damaged image, try
+    // every other format by the name, and some open the name as a file (found by the fuzzer:
+    // a memory.png in the working folder was read as the model's texture).
     image.memory = std::make_unique<OIIO::Filesystem::IOMemReader>(const_cast<uint8_t*>(b), n);
-    image.in = guardedRead(name, [&] { return OIIO::ImageInput::open(std::string("memory.") + ext, nullptr, image.memory.get()); });
-    if (!image.in) throw InputError(name + ": cannot decode (" + oiioError("unknown format") + ")");
+    const std::string fakeName = std::string("memory.") + ext;
+    image.in = guardedRead(name, [&] { return OIIO::ImageInput::create(fakeName, false, nullptr, image.memory.get()); });
+    if (!image.in || !image.in->supports("ioproxy") || !image.in->set_ioproxy(image.memory.get()))
+      throw InputError(name + ": cannot decode " + ext + " from memory (" + oiioError("no reader") + ")");
+    OIIO::ImageSpec spec;
+    if (!guardedRead(name, [&] { return image.in->open(fakeName, spec); }))
+      throw InputError(name + ": cannot decode (" + oiioError(image.in->geterror()) + ")");
   }
   return image;
 }

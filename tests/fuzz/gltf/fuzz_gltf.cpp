@@ -11,7 +11,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::vector<uint8_t> bytes(data, data + size);
   try {
     // A limit well below run.sh's -malloc_limit_mb, so that what the loader refuses is never a finding.
-    vkdemo::loadGltfFromMemory(bytes, "fuzz-input", "", nullptr, vkdemo::TangentMethod::MikkTSpace, uint64_t(512) << 20);
+    vkdemo::loadGltfFromMemory(bytes, "fuzz-input", "", nullptr, vkdemo::TangentMethod::MikkTSpace, uint64_t(64) << 20);
   } catch (const vkdemo::InputError&) {
   }
   return 0;

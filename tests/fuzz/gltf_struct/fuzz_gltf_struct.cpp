@@ -56,15 +56,19 @@ std::string readFile(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
 }
 
+// What one input may make the readers allocate (--max-memory): far below run.sh's -malloc_limit_mb,
+// so that a refusal is never a finding, and small enough that no refused size runs into -timeout.
+constexpr uint64_t kMaxBytes = uint64_t(64) << 20;
+
 void bakeReader(const std::string& path) {
   vkdemo::GltfLoadReport report;
-  vkdemo::worldMesh(vkdemo::loadGltf(path, &report, vkdemo::TangentMethod::MikkTSpace));
+  vkdemo::worldMesh(vkdemo::loadGltf(path, &report, vkdemo::TangentMethod::MikkTSpace, kMaxBytes));
 }
 
 void tangentsWriter(const std::string& path, const std::string& output) {
-  tinygltf::Model m = vkdemo::readGltfModel(path);
+  tinygltf::Model m = vkdemo::readGltfModel(path, kMaxBytes);
   // force: every triangle primitive is rewritten, those with a TANGENT too (more of the writer runs).
-  vkdemo::addTangents(m, vkdemo::TangentMethod::MikkTSpace, true, path);
+  vkdemo::addTangents(m, vkdemo::TangentMethod::MikkTSpace, true, path, kMaxBytes);
   for (const auto& file : vkdemo::writeGltfModelUncommitted(m, output))
     if (readFile(file->temporaryPath()).find(kSecretText) != std::string::npos) {
       std::fprintf(stderr, "\n==%d==ERROR: fuzz_gltf_struct: the secret file's bytes are in %s\n", int(getpid()),
