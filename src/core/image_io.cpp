@@ -253,9 +253,11 @@ OpenedImage openImageBytes(const std::string& name, const std::vector<uint8_t>& 
   if (!image.png) {
     // The format's own reader, given the bytes: ImageInput::open would, on a damaged image, try
     // every other format by the name, and some open the name as a file (found by the fuzzer:
-    // a memory.png in the working folder was read as the model's texture).
+    // a memory.png in the working folder was opened).
+    // Created by the format's name alone: given a file name, create() checks it with the
+    // format's valid_file(), which opens that name.
     image.memory = std::make_unique<OIIO::Filesystem::IOMemReader>(const_cast<uint8_t*>(b), n);
-    const std::string fakeName = std::string("memory.") + ext;
+    const std::string fakeName = ext;
     image.in = guardedRead(name, [&] { return OIIO::ImageInput::create(fakeName, false, nullptr, image.memory.get()); });
     if (!image.in || !image.in->supports("ioproxy") || !image.in->set_ioproxy(image.memory.get()))
       throw InputError(name + ": cannot decode " + ext + " from memory (" + oiioError("no reader") + ")");
