@@ -295,9 +295,44 @@ TEST(OptionChecks, NonFiniteAndOutOfRangeNumbersAreRefused) {
   for (const auto& c : cases) {
     FaultRun r = runVkdemoWith(c.args);
     expectOneLineFailure(r, c.says, describe(c.args));
+    EXPECT_EQ(r.exitCode, 2) << describe(c.args) << ": a mistake on the command line";
     EXPECT_LT(r.err.size(), 160u) << r.err;
   }
   expectFolder(dir, {"h.png"}, "options");
+}
+
+// Mistakes that only show once the options are parsed (a size that is no size, a mode that is
+// none, options that do not go together) are the parser's kind of error too: one line, exit
+// status 2, as CLI11's own (an unknown option, the last case). They exited 1, as bad files do.
+TEST(OptionChecks, MistakesFoundAfterParsingExitWithStatus2) {
+  TempDir dir;
+  const std::string mesh = dir.path("none.glb"), out = dir.path("out.png");
+  const struct {
+    std::vector<std::string> args;
+    std::string says;
+  } cases[] = {
+      {{"bake", "--high", mesh, "--low", mesh, "-o", out, "--size", "abc"}, "--size abc: expected N or WxH"},
+      {{"bake", "--high", mesh, "--low", mesh, "-o", out, "--size", "0x8"}, "--size 0x8: width and height must be at least 1"},
+      {{"bake", "--high", mesh, "--low", mesh, "-o", out, "--size", "40000"}, "--size 40000: at most 32768 texels a side"},
+      {{"compare-report", "--modes", "bogus"}, "--modes bogus: unknown mode"},
+      {{"compare-report", "--modes", "compare"}, "--modes compare: not a mode of its own"},
+      {{"--size", "abc"}, "--size abc: expected WxH"},
+      {{"--size", "0x9"}, "--size 0x9: width and height must be at least 1"},
+      {{"--mode", "compare", "--size", "1x1"}, "--size 1x1: compare needs at least 2x2"},
+      {{"--mode", "bogus"}, "--mode bogus: unknown mode"},
+      {{"--layers", "9,8"}, "--layers: need MIN <= MAX"},
+      {{"--camera", "0,0,500"}, "--camera: distance must be within (0.1, 100) world units on the built-in scene"},
+      {{"--height", "h.png"}, "--height h.png: only with --model"},
+      {{"--preset", "grazing", "--model", mesh}, "--preset grazing: only for the built-in scene"},
+      {{"--frames", "3"}, "--frames, --screenshot, --resize-at, --no-ui and --no-vsync apply only with --window"},
+      {{"--no-such-option"}, "The following argument was not expected: --no-such-option"},
+  };
+  for (const auto& c : cases) {
+    FaultRun r = runVkdemoWith(c.args, {.timeoutSeconds = 60});
+    expectOneLineFailure(r, c.says, describe(c.args));
+    EXPECT_EQ(r.exitCode, 2) << describe(c.args);
+  }
+  EXPECT_TRUE(dir.entries().empty());
 }
 
 // Why 7: SIGINT, SIGTERM and SIGHUP during a run remove the temporary file, leave the earlier

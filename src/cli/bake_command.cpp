@@ -27,10 +27,10 @@ void parseSize(const std::string& text, int& width, int& height) {
   static const std::regex square("([0-9]{1,9})"), rect("([0-9]{1,9})x([0-9]{1,9})");
   if (std::regex_match(text, m, square)) width = height = std::stoi(m[1]);
   else if (std::regex_match(text, m, rect)) width = std::stoi(m[1]), height = std::stoi(m[2]);
-  else throw InputError("--size " + text + ": expected N or WxH, e.g. 2048 or 2048x1024");
-  if (width < 1 || height < 1) throw InputError("--size " + text + ": width and height must be at least 1");
+  else throw UsageError("--size " + text + ": expected N or WxH, e.g. 2048 or 2048x1024");
+  if (width < 1 || height < 1) throw UsageError("--size " + text + ": width and height must be at least 1");
   if (width > kMaxBakeSide || height > kMaxBakeSide)
-    throw InputError("--size " + text + ": at most " + std::to_string(kMaxBakeSide) + " texels a side");
+    throw UsageError("--size " + text + ": at most " + std::to_string(kMaxBakeSide) + " texels a side");
 }
 
 // The loader's warnings, printed by the caller once the mesh is known to be usable.

@@ -10,7 +10,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
-#include <stdexcept>
 
 namespace vkdemo {
 namespace {
@@ -44,11 +43,11 @@ void compareReport(CompareReportOptions o) {
   resolveRenderOptions(o.render, width, height);
   std::vector<RenderMode> modes;
   for (const std::string& name : o.modes) {
-    if (name == "compare") throw std::runtime_error("--modes compare: not a mode of its own (it shows four of them)");
+    if (name == "compare") throw UsageError("--modes compare: not a mode of its own (it shows four of them)");
     try {
       modes.push_back(parseRenderMode(name));
-    } catch (const std::runtime_error&) {
-      throw std::runtime_error("--modes " + name + ": unknown mode (diffuse, normal, bump, parallax, steep, pom, displacement)");
+    } catch (const UsageError&) {
+      throw UsageError("--modes " + name + ": unknown mode (diffuse, normal, bump, parallax, steep, pom, displacement)");
     }
   }
   if (modes.empty())

@@ -42,7 +42,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help is a ParseError of status 0; every other one is a mistake on the command line.
+    return app.exit(e) == 0 ? 0 : 2;
   }
   try {
     if (app.get_subcommands().empty()) {
@@ -54,6 +55,9 @@ int main(int argc, char** argv) {
       }
     }
     for (auto& run : runners) run();
+  } catch (const vkdemo::UsageError& e) {
+    std::fprintf(stderr, "vkdemo: %s\n", e.what());
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vkdemo: %s\n", e.what());
     return 1;

@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <optional>
-#include <stdexcept>
 
 namespace vkdemo {
 namespace {
@@ -49,7 +48,7 @@ CLI::Validator numberIn(const NumberRange& range, int index) {
 
 RenderMode parseRenderMode(const std::string& name) {
   if (std::optional<RenderMode> mode = renderModeNamed(name)) return *mode;
-  throw std::runtime_error("--mode " + name + ": unknown mode (" + renderModeNames() + ", compare)");
+  throw UsageError("--mode " + name + ": unknown mode (" + renderModeNames() + ", compare)");
 }
 
 void addDecodeLimitOptions(CLI::App& app, DecodeLimits& limits) {

@@ -48,7 +48,7 @@ CLI::Validator oneOf(const std::map<std::string, T>& choices) {
       "one of " + names);
 }
 
-// --mode NAME: one of kRenderModes (core/render_mode.h). Throws, naming the option and the modes.
+// --mode NAME: one of kRenderModes (core/render_mode.h). Throws UsageError, naming the option and the modes.
 RenderMode parseRenderMode(const std::string& name);
 
 // --max-texels and --max-memory: how large an input image may declare itself (DecodeLimits).

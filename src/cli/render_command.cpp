@@ -139,15 +139,15 @@ void resolveRenderOptions(RenderOptions& o, uint32_t& width, uint32_t& height) {
   if (o.mode != "compare") parseRenderMode(o.mode); // throws on an unknown mode
   std::smatch m;
   static const std::regex sizeRe(R"(^\s*(\d{1,6})\s*[xX]\s*(\d{1,6})\s*$)");
-  if (!std::regex_match(o.size, m, sizeRe)) throw std::runtime_error("--size " + o.size + ": expected WxH, e.g. 1280x720");
+  if (!std::regex_match(o.size, m, sizeRe)) throw UsageError("--size " + o.size + ": expected WxH, e.g. 1280x720");
   width = uint32_t(std::stoul(m[1]));
   height = uint32_t(std::stoul(m[2]));
-  if (width == 0 || height == 0) throw std::runtime_error("--size " + o.size + ": width and height must be at least 1");
+  if (width == 0 || height == 0) throw UsageError("--size " + o.size + ": width and height must be at least 1");
   if (o.mode == "compare" && (width < 2 || height < 2))
-    throw std::runtime_error("--size " + o.size + ": compare needs at least 2x2");
+    throw UsageError("--size " + o.size + ": compare needs at least 2x2");
   if (!o.preset.empty()) {
     if (!o.model.empty())
-      throw std::runtime_error("--preset " + o.preset + ": only for the built-in scene (a model is framed by its bounds)");
+      throw UsageError("--preset " + o.preset + ": only for the built-in scene (a model is framed by its bounds)");
     // The preset first, so that the options given with it override its parts.
     const ViewPreset& p = viewPreset(o.preset);
     o.settings.view.camera = p.camera;
@@ -157,17 +157,17 @@ void resolveRenderOptions(RenderOptions& o, uint32_t& width, uint32_t& height) {
   // Each number was range-checked as it was parsed (addRenderOptions).
   if (!o.light.empty()) o.settings.view.light = {o.light[0], o.light[1]};
   if (!o.camera.empty()) {
-    if (o.camera.size() < 2) throw std::runtime_error("--camera: expected AZ,EL or AZ,EL,DIST");
+    if (o.camera.size() < 2) throw UsageError("--camera: expected AZ,EL or AZ,EL,DIST");
     // The built-in scene is a few units across: its distance stays within (0.1, 100).
     if (o.camera.size() == 3 && o.model.empty() && !(o.camera[2] > 0.1f && o.camera[2] < 100.0f))
-      throw std::runtime_error("--camera: distance must be within (0.1, 100) world units on the built-in scene, not " +
-                               std::to_string(o.camera[2]));
+      throw UsageError("--camera: distance must be within (0.1, 100) world units on the built-in scene, not " +
+                       std::to_string(o.camera[2]));
     o.settings.view.camera.x = o.camera[0];
     o.settings.view.camera.y = o.camera[1];
     if (o.camera.size() == 3) o.settings.view.camera.z = o.camera[2];
   }
   if (!o.layers.empty()) {
-    if (o.layers[1] < o.layers[0]) throw std::runtime_error("--layers: need MIN <= MAX");
+    if (o.layers[1] < o.layers[0]) throw UsageError("--layers: need MIN <= MAX");
     o.settings.layers = {o.layers[0], o.layers[1]};
   }
   for (int c = 0; c < kDebugChannelCount; ++c)
@@ -177,7 +177,7 @@ void resolveRenderOptions(RenderOptions& o, uint32_t& width, uint32_t& height) {
   o.settings.seedFrame = o.tangents == "average";
   o.settings.specularAntiAliasing = o.specularAa == "on";
   if (!o.heightFile.empty() && o.model.empty())
-    throw std::runtime_error("--height " + o.heightFile + ": only with --model (the built-in scene has its own heights)");
+    throw UsageError("--height " + o.heightFile + ": only with --model (the built-in scene has its own heights)");
   if (!o.model.empty() && o.heightFile.empty() && !o.modeGiven) o.mode = "normal";
   if (o.output.empty()) o.output = "vkdemo-" + o.mode + ".png";
 }

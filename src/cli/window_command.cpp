@@ -37,7 +37,7 @@ void addWindowOptions(CLI::App& app, WindowOptions& o) {
 
 void checkWindowOptionsUnused(const WindowOptions& o) {
   if (o.frames || !o.screenshot.empty() || !o.resizeAt.empty() || o.noUi || o.noVsync)
-    throw std::runtime_error("--frames, --screenshot, --resize-at, --no-ui and --no-vsync apply only with --window");
+    throw UsageError("--frames, --screenshot, --resize-at, --no-ui and --no-vsync apply only with --window");
 }
 
 namespace {
@@ -54,7 +54,7 @@ ResizeAt parseResizeAt(const std::vector<std::string>& args) {
   std::smatch m;
   if (!std::regex_match(args[0], frameRe) || !std::regex_match(args[1], m, sizeRe) || std::stoul(m[1]) == 0 ||
       std::stoul(m[2]) == 0)
-    throw std::runtime_error("--resize-at " + args[0] + " " + args[1] + ": expected a frame number and WxH, e.g. 3 400x300");
+    throw UsageError("--resize-at " + args[0] + " " + args[1] + ": expected a frame number and WxH, e.g. 3 400x300");
   r.frame = std::stoi(args[0]);
   r.size = {uint32_t(std::stoul(m[1])), uint32_t(std::stoul(m[2]))};
   return r;

@@ -19,6 +19,12 @@ struct InputError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// "--OPTION VALUE: what is wrong": a mistake on the command line found after parsing, given the
+// one line and exit status (2) of the parser's own errors.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 enum class Channel { Luma, R, G, B, A };
 
 // What an input may declare before anything is allocated for it: a few bytes of header can
