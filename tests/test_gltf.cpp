@@ -4,6 +4,7 @@
 #include "core/environment.h"
 #include "core/gltf_loader.h"
 #include "core/image_io.h"
+#include "core/output_file.h"
 #include "gpu/frame.h"
 #include "test_util.h"
 
@@ -671,7 +672,7 @@ TEST_F(GltfRenderTest, KhronosModelsMatchTheirGoldens) {
     auto image = renderColour(scene, RenderMode::Normal, frontView(scene, c.azimuth, c.elevation), w, h);
     const std::string golden = std::string(VKDEMO_SOURCE_DIR) + "/tests/golden/" + c.golden + ".png";
     if (update) {
-      writeRgba8(golden, int(w), int(h), image.data());
+      encodeRgba8(golden, int(w), int(h), image.data())->commit();
       continue;
     }
     OIIO::ImageBuf expected(golden);

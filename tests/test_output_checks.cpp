@@ -1,5 +1,5 @@
-// The pieces behind the fault tests, in process: temporary names, the checked output file,
-// the one numeric-option rule, the declared-size limits of the reader.
+// The pieces behind the fault tests, in process: temporary names, the checked output file, sets
+// of outputs published together, the one numeric-option rule, the declared-size limits of the reader.
 #include "cli/option_checks.h"
 #include "core/image_io.h"
 #include "core/output_file.h"
@@ -53,6 +53,90 @@ TEST(OutputFileTest, CommitRenamesAndAnAbandonedFileLeavesTheTargetAlone) {
   } // not committed
   EXPECT_EQ(readWhole(target), "aZc");
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"t.bin"});
+}
+
+namespace {
+
+std::unique_ptr<OutputFile> fileWith(const std::string& path, const std::string& bytes) {
+  auto f = std::make_unique<OutputFile>(path);
+  f->pwrite(bytes.data(), bytes.size(), 0);
+  return f;
+}
+
+} // namespace
+
+// A set whose third rename fails (a folder in the way) puts the first two targets back as they
+// were: the one that existed byte for byte, the one that did not gone; no temporary or backup
+// file is left. Without the undoing, a.txt would hold "new a" and b.txt would exist.
+TEST(OutputSetTest, AFailedRenameUndoesTheEarlierOnes) {
+  TempDir dir;
+  writeBytes(dir.path("a.txt"), "old a");
+  fs::create_directories(dir.path("c.txt"));
+  writeBytes(dir.path("c.txt/inside"), "x");
+  const auto before = dir.entries();
+  {
+    OutputSet set;
+    set.add(fileWith(dir.path("a.txt"), "new a"));
+    set.add(fileWith(dir.path("b.txt"), "new b"));
+    set.add(fileWith(dir.path("c.txt"), "new c"));
+    set.removeAfterPublishing(dir.path("a.txt")); // not reached: nothing is removed on failure
+    try {
+      set.publish();
+      ADD_FAILURE() << "published over a folder";
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(dir.path("c.txt") + ": cannot rename the finished file into place (", 0), 0u)
+          << e.what();
+    }
+  }
+  EXPECT_EQ(dir.entries(), before);
+  EXPECT_EQ(readWhole(dir.path("a.txt")), "old a");
+}
+
+// Published: every target new, the backups gone, and what was to go after (a .gltf's old .bin)
+// removed only then.
+TEST(OutputSetTest, PublishedSetReplacesEveryTargetAndThenRemovesTheStale) {
+  TempDir dir;
+  writeBytes(dir.path("a.txt"), "old a");
+  writeBytes(dir.path("stale.bin"), "old buffer");
+  OutputSet set;
+  set.add(fileWith(dir.path("a.txt"), "new a"));
+  set.add(fileWith(dir.path("b.txt"), "new b"));
+  set.removeAfterPublishing(dir.path("stale.bin"));
+  EXPECT_TRUE(fs::exists(dir.path("stale.bin")));
+  set.publish();
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"a.txt", "b.txt"}));
+  EXPECT_EQ(readWhole(dir.path("a.txt")), "new a");
+  EXPECT_EQ(readWhole(dir.path("b.txt")), "new b");
+}
+
+// A write error kept by a file fails add(), before anything of the set is renamed.
+TEST(OutputSetTest, AWriteErrorFailsAddBeforeAnyRename) {
+  TempDir dir;
+  writeBytes(dir.path("a.txt"), "old a");
+  OutputSet set;
+  set.add(fileWith(dir.path("a.txt"), "new a"));
+  auto broken = fileWith(dir.path("b.txt"), "new b");
+  broken->pwrite("x", 1, -1); // EINVAL, kept
+  ASSERT_TRUE(broken->failed());
+  EXPECT_THROW(set.add(std::move(broken)), InputError);
+  EXPECT_EQ(readWhole(dir.path("a.txt")), "old a");
+  EXPECT_EQ(dir.entries().size(), 2u); // a.txt and a's temporary file, removed with the set
+}
+
+// One file, two options: refused as a usage error naming both, whatever the spelling of the path.
+TEST(OutputSetTest, TwoOutputsWithOneNameAreRefused) {
+  TempDir dir;
+  fs::create_directories(dir.path("sub"));
+  const std::string x = dir.path("x.png");
+  EXPECT_NO_THROW(checkDistinctOutputs({{"-o", x}, {"--height", dir.path("y.png")}, {"--mask", ""}, {"--gltf", ""}}));
+  for (const std::string& same : {x, dir.path("./x.png"), dir.path("sub/../x.png"), dir.path("sub//../x.png")}) {
+    try {
+      checkDistinctOutputs({{"-o", x}, {"--height", dir.path("h.png")}, {"--mask", same}});
+      ADD_FAILURE() << same;
+    } catch (const UsageError& e) {
+      EXPECT_EQ(std::string(e.what()), "--mask " + same + ": the same file as -o " + x + " (each output needs a name of its own)");
+    }
+  }
 }
 
 TEST(OptionRule, FiniteWithinTheRange) {

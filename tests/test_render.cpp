@@ -3,6 +3,7 @@
 #include "core/builtin_scene.h"
 #include "core/environment.h"
 #include "core/image_io.h"
+#include "core/output_file.h"
 #include "gpu/frame.h"
 #include "test_util.h"
 
@@ -97,7 +98,7 @@ TEST_F(RenderTest, EveryModeMatchesItsGolden) {
     auto image = render(mode);
     std::string golden = std::string(VKDEMO_SOURCE_DIR) + "/tests/golden/" + mode + ".png";
     if (update) {
-      writeRgba8(golden, kWidth, kHeight, image.data());
+      encodeRgba8(golden, kWidth, kHeight, image.data())->commit();
       continue;
     }
     OIIO::ImageBuf expected(golden);

@@ -5,6 +5,7 @@
 #include "core/baked_gltf.h"
 #include "core/gltf_loader.h"
 #include "core/image_io.h"
+#include "core/output_file.h"
 
 #include <chrono>
 #include <cmath>
@@ -12,7 +13,6 @@
 #include <filesystem>
 #include <map>
 #include <memory>
-#include <optional>
 #include <regex>
 #include <unistd.h>
 
@@ -115,6 +115,7 @@ BakeTimes runBake(const BakeOptions& o, bool quiet) {
   const auto start = Clock::now();
   BakeSettings s;
   parseSize(o.size, s.width, s.height);
+  checkDistinctOutputs({{"-o", o.output}, {"--height", o.heightOutput}, {"--mask", o.mask}, {"--gltf", o.gltfOutput}});
   const bool normalFloat = isFloatImageFormat(o.output);
   checkOutputPath(o.output);
   if (!o.heightOutput.empty()) checkOutputPath(o.heightOutput);
@@ -182,37 +183,36 @@ BakeTimes runBake(const BakeOptions& o, bool quiet) {
       heights[k] = range > 0 ? std::clamp((r.heights[k] - r.heightMin) / range, 0.0f, 1.0f) : 1.0f;
   }
 
-  // Every output is written under its temporary name first and renamed only when all are
-  // complete: an error leaves none of them half-written.
+  // Every output is complete under its temporary name before the first is renamed, and all are
+  // renamed together (OutputSet): a failure or a signal leaves the old set or the new, never a mix.
   const auto writeStart = Clock::now();
+  OutputSet outputs;
   const OIIO::TypeDesc normalType = normalFloat ? OIIO::TypeDesc::FLOAT : o.bits == 16 ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::UINT8;
   ImageFileWriter normalWriter(o.output, s.width, s.height, 3, normalType);
   writeNormals(normalWriter, r, o.bits, normalFloat);
-  std::optional<ImageFileWriter> heightWriter, maskWriter;
+  outputs.add(normalWriter.finish());
   if (!o.heightOutput.empty()) {
     const bool f = isFloatImageFormat(o.heightOutput);
-    heightWriter.emplace(o.heightOutput, s.width, s.height, 1, f ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT16);
+    ImageFileWriter heightWriter(o.heightOutput, s.width, s.height, 1, f ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT16);
     if (f) {
-      heightWriter->writeRows(0, s.height, heights.data(), sizeof(float));
+      heightWriter.writeRows(0, s.height, heights.data(), sizeof(float));
     } else {
       std::vector<uint16_t> h16(heights.size());
       for (size_t k = 0; k < h16.size(); ++k) h16[k] = unorm(heights[k], 65535.0f);
-      heightWriter->writeRows(0, s.height, h16.data(), sizeof(uint16_t));
+      heightWriter.writeRows(0, s.height, h16.data(), sizeof(uint16_t));
     }
+    outputs.add(heightWriter.finish());
   }
   if (!o.mask.empty()) {
     // 255: covered and hit, 128: covered, every ray missed, 0: not covered (padding or nothing).
     std::vector<uint8_t> m(r.covered.size());
     for (size_t k = 0; k < m.size(); ++k) m[k] = !r.covered[k] ? 0 : r.missed[k] ? 128 : 255;
-    maskWriter.emplace(o.mask, s.width, s.height, 1, OIIO::TypeDesc::UINT8);
-    maskWriter->writeRows(0, s.height, m.data(), 1);
+    ImageFileWriter maskWriter(o.mask, s.width, s.height, 1, OIIO::TypeDesc::UINT8);
+    maskWriter.writeRows(0, s.height, m.data(), 1);
+    outputs.add(maskWriter.finish());
   }
-  std::optional<BakedGltfFile> gltf;
-  if (!o.gltfOutput.empty()) gltf.emplace(o.gltfOutput, low, r, heights, range);
-  normalWriter.commit();
-  if (heightWriter) heightWriter->commit();
-  if (maskWriter) maskWriter->commit();
-  if (gltf) gltf->commit();
+  if (!o.gltfOutput.empty()) writeBakedGltf(outputs, o.gltfOutput, low, r, heights, range);
+  outputs.publish();
   times.writeMs = msSince(writeStart);
   times.totalMs = msSince(start);
 

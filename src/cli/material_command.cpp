@@ -4,6 +4,7 @@
 #include "cli/option_checks.h"
 #include "core/image_io.h"
 #include "core/material.h"
+#include "core/output_file.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -25,19 +26,21 @@ Runner addMaterialCommand(CLI::App& app) {
   cmd->add_option("--seed", o->seed, "Random seed of the stone layout")->capture_default_str();
   return [o, cmd] {
     if (!cmd->parsed()) return;
+    checkDistinctOutputs({{"--height", o->height}, {"--albedo", o->albedo}});
     checkOutputPath(o->height);
     if (!o->albedo.empty()) checkOutputPath(o->albedo);
     Material m = makeCobbles(o->size, o->seed);
     std::vector<uint16_t> h(m.height.size());
     for (size_t i = 0; i < h.size(); ++i) h[i] = uint16_t(std::clamp(m.height[i], 0.0f, 1.0f) * 65535.0f + 0.5f);
+    // Both files appear together or neither does.
+    OutputSet outputs;
     ImageFileWriter writer(o->height, m.size, m.size, 1, OIIO::TypeDesc::UINT16);
     writer.writeRows(0, m.size, h.data(), 2);
-    writer.commit();
+    outputs.add(writer.finish());
+    if (!o->albedo.empty()) outputs.add(encodeRgba8(o->albedo, m.size, m.size, m.albedo.data()));
+    outputs.publish();
     std::printf("wrote %s (%dx%d, 16-bit height)\n", o->height.c_str(), m.size, m.size);
-    if (!o->albedo.empty()) {
-      writeRgba8(o->albedo, m.size, m.size, m.albedo.data());
-      std::printf("wrote %s (%dx%d, sRGB albedo)\n", o->albedo.c_str(), m.size, m.size);
-    }
+    if (!o->albedo.empty()) std::printf("wrote %s (%dx%d, sRGB albedo)\n", o->albedo.c_str(), m.size, m.size);
   };
 }
 

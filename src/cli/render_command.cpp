@@ -4,6 +4,7 @@
 #include "core/builtin_scene.h"
 #include "core/gltf_loader.h"
 #include "core/image_io.h"
+#include "core/output_file.h"
 #include "gpu/frame.h"
 #include "gpu/heights_pass.h"
 
@@ -424,7 +425,7 @@ void runRender(RenderOptions o) {
     writeMeasurement(o.output, int(width), int(height), frame.values);
   } else {
     if (o.mode == "compare") drawLabels(frame.rgba, int(width), int(height), views);
-    writeRgba8(o.output, int(width), int(height), frame.rgba.data());
+    encodeRgba8(o.output, int(width), int(height), frame.rgba.data())->commit();
   }
   double wallMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 

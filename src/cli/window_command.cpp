@@ -3,6 +3,7 @@
 #include "cli/option_checks.h"
 #include "cli/viewer_controls.h"
 #include "core/image_io.h"
+#include "core/output_file.h"
 #include "gpu/frame.h"
 #include "gpu/overlay.h"
 #include "gpu/swapchain.h"
@@ -346,7 +347,7 @@ void writeScreenshot(const Context& ctx, const Screenshot& shot, VkFormat format
     if (bgra) std::swap(rgba[i], rgba[i + 2]);
     rgba[i + 3] = 255; // what the window showed: opaque
   }
-  writeRgba8(shot.path, int(shot.extent.width), int(shot.extent.height), rgba.data());
+  encodeRgba8(shot.path, int(shot.extent.width), int(shot.extent.height), rgba.data())->commit();
   std::printf("wrote %s (%ux%u, the window's image)\n", std::filesystem::absolute(shot.path).string().c_str(),
               shot.extent.width, shot.extent.height);
 }

@@ -134,8 +134,8 @@ void writeMeshGlb(const std::string& path, const Mesh& mesh) {
   writeGltfModel(model, path);
 }
 
-BakedGltfFile::BakedGltfFile(const std::string& path, const Mesh& low, const BakeResult& bake,
-                             const std::vector<float>& heights, float heightScale) {
+void writeBakedGltf(OutputSet& outputs, const std::string& path, const Mesh& low, const BakeResult& bake,
+                    const std::vector<float>& heights, float heightScale) {
   tinygltf::Model model = meshModel(low);
   // Bilinear, mip-mapped, clamped: the bake's padding is what keeps filtering inside the islands.
   tinygltf::Sampler sampler;
@@ -162,8 +162,7 @@ BakedGltfFile::BakedGltfFile(const std::string& path, const Mesh& low, const Bak
     extras[kHeightExtrasKey] = tinygltf::Value(height);
     material.extras = tinygltf::Value(extras);
   }
-  auto files = writeGltfModelUncommitted(model, path); // a .glb: one file
-  file_ = std::move(files.front());
+  writeGltfModel(model, path, outputs);
 }
 
 } // namespace vkdemo

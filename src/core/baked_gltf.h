@@ -6,7 +6,6 @@
 #include "core/mesh.h"
 #include "core/output_file.h"
 
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -21,16 +20,9 @@ void writeMeshGlb(const std::string& path, const Mesh& mesh);
 // Throws InputError unless `path` is a .glb in an existing folder.
 void checkBakedGltfPath(const std::string& path);
 
-// Encodes and writes the file under its temporary name at construction; commit() renames it into
-// place. `heights` in [0, 1] (empty: none), `heightScale` their depth in world units.
-class BakedGltfFile {
-public:
-  BakedGltfFile(const std::string& path, const Mesh& low, const BakeResult& bake, const std::vector<float>& heights,
-                float heightScale);
-  void commit() { file_->commit(); }
-
-private:
-  std::unique_ptr<OutputFile> file_;
-};
+// Encodes and writes the file under its temporary name, into `outputs` for the caller to publish
+// with the maps. `heights` in [0, 1] (empty: none), `heightScale` their depth in world units.
+void writeBakedGltf(OutputSet& outputs, const std::string& path, const Mesh& low, const BakeResult& bake,
+                    const std::vector<float>& heights, float heightScale);
 
 } // namespace vkdemo

@@ -396,7 +396,7 @@ void checkGltfOutputPath(const std::string& path) {
   if (!std::filesystem::is_directory(dir, ec)) throw InputError(path + ": folder " + dir.string() + " does not exist");
 }
 
-std::vector<std::unique_ptr<OutputFile>> writeGltfModelUncommitted(tinygltf::Model& model, const std::string& path) {
+void writeGltfModel(tinygltf::Model& model, const std::string& path, OutputSet& outputs) {
   checkGltfOutputPath(path);
   const std::filesystem::path p(path);
   const std::string ext = p.extension().string();
@@ -423,18 +423,19 @@ std::vector<std::unique_ptr<OutputFile>> writeGltfModelUncommitted(tinygltf::Mod
   nlohmann::json json = nlohmann::json::parse(glb.begin() + 20, glb.begin() + 20 + std::ptrdiff_t(jsonLength));
   const std::vector<unsigned char>& data = model.buffers.empty() ? bin : model.buffers[0].data;
   if (!data.empty()) json["buffers"][0]["byteLength"] = data.size();
-  const std::string binName = p.stem().string() + ".bin";
-  std::vector<std::unique_ptr<OutputFile>> files;
   if (ext == ".gltf") {
+    const std::string binName = p.stem().string() + ".bin";
     if (!data.empty()) json["buffers"][0]["uri"] = binName;
     const std::string text = json.dump(2) + "\n";
     if (!data.empty()) {
-      files.push_back(std::make_unique<OutputFile>((dir / binName).string()));
-      writeAll(*files.back(), data.data(), data.size());
+      auto binFile = std::make_unique<OutputFile>((dir / binName).string());
+      writeAll(*binFile, data.data(), data.size());
+      outputs.add(std::move(binFile));
     }
-    files.push_back(std::make_unique<OutputFile>(path));
-    writeAll(*files.back(), text.data(), text.size());
-    return files;
+    auto gltfFile = std::make_unique<OutputFile>(path);
+    writeAll(*gltfFile, text.data(), text.size());
+    outputs.add(std::move(gltfFile));
+    return;
   }
   // The .glb container (glTF §4.4): header, JSON chunk padded with spaces, BIN chunk (the
   // buffer is a multiple of 4 bytes already, pack() saw to it).
@@ -443,21 +444,22 @@ std::vector<std::unique_ptr<OutputFile>> writeGltfModelUncommitted(tinygltf::Mod
   const uint32_t total = uint32_t(12 + 8 + text.size() + (data.empty() ? 0 : 8 + data.size()));
   if (12 + 8 + text.size() + (data.empty() ? 0 : 8 + data.size()) > UINT32_MAX)
     throw InputError(path + ": more than 4 GiB, which a .glb cannot hold (write .gltf)");
-  files.push_back(std::make_unique<OutputFile>(path));
-  OutputFile& out = *files.back();
+  auto out = std::make_unique<OutputFile>(path);
   const uint32_t header[5] = {0x46546C67, 2, total, uint32_t(text.size()), 0x4E4F534A}; // "glTF", version, length; JSON
-  writeAll(out, header, sizeof header);
-  writeAll(out, text.data(), text.size());
+  writeAll(*out, header, sizeof header);
+  writeAll(*out, text.data(), text.size());
   if (!data.empty()) {
     const uint32_t chunk[2] = {uint32_t(data.size()), 0x004E4942}; // "BIN\0"
-    writeAll(out, chunk, sizeof chunk);
-    writeAll(out, data.data(), data.size());
+    writeAll(*out, chunk, sizeof chunk);
+    writeAll(*out, data.data(), data.size());
   }
-  return files;
+  outputs.add(std::move(out));
 }
 
 void writeGltfModel(tinygltf::Model& model, const std::string& path) {
-  for (auto& file : writeGltfModelUncommitted(model, path)) file->commit();
+  OutputSet outputs;
+  writeGltfModel(model, path, outputs);
+  outputs.publish();
 }
 
 } // namespace vkdemo

@@ -8,7 +8,6 @@
 #include <tiny_gltf.h>
 
 #include <cstddef>
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -44,15 +43,14 @@ GltfTangentReport addTangents(tinygltf::Model& model, TangentMethod method, bool
 // Writes `model` to `path`: .glb (one file), or .gltf with its buffer beside it as NAME.bin.
 // Buffers are packed into one, without accessors and buffer views no part of the file refers
 // to; images must be in buffer views (readGltfModel puts them there). Written under temporary
-// names and renamed into place when complete (core/output_file.h). Throws InputError naming the
-// file: an extension other than .glb or .gltf, a folder that does not exist, a failed write, or
-// an extension (Draco, meshopt, GPU instancing) whose references into the buffers vkdemo cannot
-// rewrite.
+// names and renamed into place when complete (core/output_file.h): the .bin before the .gltf.
+// Throws InputError naming the file: an extension other than .glb or .gltf, a folder that does
+// not exist, a failed write, or an extension (Draco, meshopt, GPU instancing) whose references
+// into the buffers vkdemo cannot rewrite.
 void writeGltfModel(tinygltf::Model& model, const std::string& path);
-// The same files, complete under their temporary names but not yet renamed: commit them in order
-// (a .gltf's .bin before the .gltf), for a file that must appear together with others; dropped,
-// they are removed.
-std::vector<std::unique_ptr<OutputFile>> writeGltfModelUncommitted(tinygltf::Model& model, const std::string& path);
+// The same files, complete under their temporary names, added to `outputs` to be published with
+// the caller's other files.
+void writeGltfModel(tinygltf::Model& model, const std::string& path, OutputSet& outputs);
 // The checks of writeGltfModel that need no model (extension, folder), to fail before any work.
 void checkGltfOutputPath(const std::string& path);
 

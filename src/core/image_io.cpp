@@ -434,20 +434,22 @@ void ImageFileWriter::writeRows(int y0, int y1, const void* data, size_t pixelSt
   if (!out_->write_scanlines(y0, y1, 0, format_, data, pixelStride) || file_->failed()) fail(out_->geterror());
 }
 
-void ImageFileWriter::commit() {
+std::unique_ptr<OutputFile> ImageFileWriter::finish() {
   if (png_) {
     png_->finish(*file_);
     png_.reset();
-    if (file_->failed()) throw InputError(file_->errorMessage());
-    file_->commit();
-    return;
+  } else {
+    bool closed = out_->close();
+    std::string message = out_->geterror();
+    out_.reset();
+    proxy_.reset();
+    if (!closed || file_->failed()) fail(message);
   }
-  bool closed = out_->close();
-  std::string message = out_->geterror();
-  out_.reset();
-  if (!closed || file_->failed()) fail(message);
-  file_->commit();
+  file_->finish();
+  return std::move(file_);
 }
+
+void ImageFileWriter::commit() { finish()->commit(); }
 
 bool isFloatImageFormat(const std::string& path) {
   auto ext = fs::path(path).extension().string();
@@ -455,13 +457,13 @@ bool isFloatImageFormat(const std::string& path) {
   return ext == ".exr" || ext == ".hdr" || ext == ".pfm";
 }
 
-void writeRgba8(const std::string& path, int width, int height, const uint8_t* rgba, bool keepAlpha) {
+std::unique_ptr<OutputFile> encodeRgba8(const std::string& path, int width, int height, const uint8_t* rgba,
+                                        bool keepAlpha) {
   const int channels = keepAlpha ? 4 : 3;
   if (!isFloatImageFormat(path)) {
     ImageFileWriter writer(path, width, height, channels, OIIO::TypeDesc::UINT8);
     writer.writeRows(0, height, rgba, 4);
-    writer.commit();
-    return;
+    return writer.finish();
   }
   // Float formats hold linear light: undo the sRGB encoding (alpha is linear already).
   float table[256];
@@ -473,7 +475,7 @@ void writeRgba8(const std::string& path, int width, int height, const uint8_t* r
   for (size_t i = 0; i < linear.size(); ++i) linear[i] = i % 4 == 3 ? float(rgba[i]) / 255.0f : table[rgba[i]];
   ImageFileWriter writer(path, width, height, channels, OIIO::TypeDesc::FLOAT);
   writer.writeRows(0, height, linear.data(), 4 * sizeof(float));
-  writer.commit();
+  return writer.finish();
 }
 
 } // namespace vkdemo

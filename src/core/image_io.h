@@ -91,6 +91,7 @@ class PngEncoder;
 
 // Streams rows into a temporary file (OutputFile), renamed into place by commit(); a failure
 // at any step, or destruction before commit(), leaves no file and the target untouched.
+// finish() instead hands over the complete file, for an OutputSet to publish with others.
 // PNG goes through PngEncoder (several times faster than libpng at zlib level 1); every other
 // format through OpenImageIO.
 class ImageFileWriter {
@@ -101,6 +102,10 @@ public:
   ImageFileWriter& operator=(const ImageFileWriter&) = delete;
   // Rows [y0, y1) from `data` (pixel data of `format` given at construction), `pixelStride` bytes a pixel.
   void writeRows(int y0, int y1, const void* data, size_t pixelStride);
+  // Encodes what is left, flushes and closes (OutputFile::finish): every failure is reported
+  // here. The writer is spent afterwards.
+  std::unique_ptr<OutputFile> finish();
+  // finish(), then renamed into place.
   void commit();
 
 private:
@@ -118,7 +123,9 @@ private:
 bool isFloatImageFormat(const std::string& path);
 
 // Whole-image convenience: RGBA8 pixels (sRGB colour) to any format, converted to linear floats
-// for float formats; alpha dropped when `keepAlpha` is false.
-void writeRgba8(const std::string& path, int width, int height, const uint8_t* rgba, bool keepAlpha = false);
+// for float formats; alpha dropped when `keepAlpha` is false. Returns the finished file
+// (ImageFileWriter::finish): commit() it, or add it to an OutputSet.
+std::unique_ptr<OutputFile> encodeRgba8(const std::string& path, int width, int height, const uint8_t* rgba,
+                                        bool keepAlpha = false);
 
 } // namespace vkdemo

@@ -12,6 +12,8 @@
 #include <cstring>
 #include <fcntl.h>
 #include <filesystem>
+#include <pthread.h>
+#include <map>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -54,12 +56,51 @@ void removeTemporaryFiles() {
     if (s.used.load(std::memory_order_acquire)) ::unlink(s.path);
 }
 
+// While OutputSets rename, a signal waits for the end (`deferredSignal`, raised by the last of
+// them to finish). The renaming thread blocks these signals (which holds them whatever their
+// action, the default one of a process without our handler included); the handler defers one
+// that another thread receives, as a process-directed signal goes to any thread not blocking it.
+std::atomic<int> publishing{0};
+std::atomic<int> deferredSignal{0};
+struct sigaction cleanupAction {};
+
 void onSignal(int sig) {
+  if (publishing.load() > 0) {
+    deferredSignal.store(sig);
+    ::sigaction(sig, &cleanupAction, nullptr); // SA_RESETHAND disarmed it: armed again for the raise to come
+    // Unless the renames ended meanwhile without seeing it: then it is this call's to act on.
+    if (publishing.load() > 0 || deferredSignal.exchange(0) != sig) return;
+  }
   removeTemporaryFiles();
-  // SA_RESETHAND restored the default action and SA_NODEFER leaves the signal unblocked, so
-  // raising it again ends the process the way the sender meant: its parent sees the signal.
+  // The default action (SA_RESETHAND restored it, or the line below where the signal was
+  // deferred), and SA_NODEFER leaves the signal unblocked, so raising it again ends the process
+  // the way the sender meant: its parent sees the signal.
+  ::signal(sig, SIG_DFL);
   ::raise(sig);
 }
+
+// SIGINT, SIGTERM and SIGHUP held back from construction to destruction, which raises one that
+// came meanwhile (so the process ends by it, with every rename done or undone).
+class SignalsHeld {
+public:
+  SignalsHeld() {
+    sigset_t held;
+    sigemptyset(&held);
+    for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&held, sig);
+    ::pthread_sigmask(SIG_BLOCK, &held, &before_);
+    publishing.fetch_add(1);
+  }
+  ~SignalsHeld() {
+    const int sig = publishing.fetch_sub(1) == 1 ? deferredSignal.exchange(0) : 0;
+    ::pthread_sigmask(SIG_SETMASK, &before_, nullptr); // one sent to this thread arrives here
+    if (sig) ::raise(sig);
+  }
+  SignalsHeld(const SignalsHeld&) = delete;
+  SignalsHeld& operator=(const SignalsHeld&) = delete;
+
+private:
+  sigset_t before_;
+};
 
 std::string osError(int error) { return std::strerror(error); }
 
@@ -76,35 +117,45 @@ void installTemporaryFileCleanup() {
   static bool installed = false;
   if (installed) return;
   installed = true;
-  struct sigaction sa {};
-  sa.sa_handler = onSignal;
-  sa.sa_flags = SA_RESETHAND | SA_NODEFER;
-  sigemptyset(&sa.sa_mask);
+  cleanupAction.sa_handler = onSignal;
+  cleanupAction.sa_flags = SA_RESETHAND | SA_NODEFER;
+  sigemptyset(&cleanupAction.sa_mask);
   for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
     struct sigaction old {};
     // A signal ignored by whoever started us (nohup, a shell's background job) stays ignored.
     if (::sigaction(sig, nullptr, &old) == 0 && old.sa_handler == SIG_IGN) continue;
-    ::sigaction(sig, &sa, nullptr);
+    ::sigaction(sig, &cleanupAction, nullptr);
   }
   // libjpeg and others call exit() on errors of their own; no temporary file may outlive that.
   std::atexit(removeTemporaryFiles);
 }
 
-std::string temporaryNameFor(const std::string& path) {
+namespace {
+
+fs::path folderOf(const std::string& path) {
   fs::path p(path);
-  fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
-  const std::string tag = ".tmp" + std::to_string(::getpid());
+  return p.has_parent_path() ? p.parent_path() : fs::path(".");
+}
+
+// ".STEM.KINDpid.EXT" beside `path` (temporaryNameFor says why each part).
+std::string hiddenNameFor(const std::string& path, const char* kind) {
+  const fs::path p(path), dir = folderOf(path);
+  const std::string tag = std::string(kind) + std::to_string(::getpid());
   const std::string ext = p.extension().string();
-  std::string name = "." + p.stem().string() + tag + ext;
+  std::string name = std::string(".") + p.stem().string() + tag + ext;
   long nameMax = ::pathconf(dir.c_str(), _PC_NAME_MAX);
   if (nameMax <= 0) nameMax = NAME_MAX;
   if (long(name.size()) > nameMax) {
     char hex[17];
     std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(hashName(p.filename().string())));
-    name = "." + std::string(hex) + tag + ext;
+    name = std::string(".") + hex + tag + ext;
   }
   return (p.parent_path() / name).string();
 }
+
+} // namespace
+
+std::string temporaryNameFor(const std::string& path) { return hiddenNameFor(path, ".tmp"); }
 
 OutputFile::OutputFile(const std::string& path) : path_(path), tempPath_(temporaryNameFor(path)) {
   // Registered before it exists, so a signal between open() and registering cannot leave it.
@@ -122,7 +173,7 @@ OutputFile::OutputFile(const std::string& path) : path_(path), tempPath_(tempora
 }
 
 OutputFile::~OutputFile() {
-  if (committed_) return;
+  if (published_) return;
   if (fd_ >= 0) ::close(fd_);
   ::unlink(tempPath_.c_str());
   releaseSlot(slot_);
@@ -163,26 +214,112 @@ std::string OutputFile::errorMessage() const {
   return error_ ? path_ + ": " + failedStep_ + " (" + osError(error_) + ")" : std::string();
 }
 
-void OutputFile::commit() {
-  // Durable before visible: the data reaches the disk before the name points at it, and the
-  // folder's new entry reaches it after.
+void OutputFile::finish() {
+  if (finished_) return;
+  // Durable before visible: the data reaches the disk before the name points at it.
   if (!error_ && ::fsync(fd_) != 0) fail("cannot flush it to disk", errno);
   int fd = fd_;
   fd_ = -1;
   if (::close(fd) != 0) fail("cannot close it", errno);
-  if (!error_ && ::rename(tempPath_.c_str(), path_.c_str()) != 0)
-    fail("cannot rename the finished file into place", errno);
   if (error_) throw InputError(errorMessage());
-  committed_ = true;
-  releaseSlot(slot_);
-  fs::path dir = fs::path(path_).has_parent_path() ? fs::path(path_).parent_path() : fs::path(".");
-  int dirFd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  // Some file systems cannot fsync a folder (EINVAL): the rename is then as durable as they allow.
-  if (dirFd >= 0) {
+  finished_ = true;
+}
+
+void OutputFile::commit() {
+  finish();
+  OutputSet::publish({this}, {});
+}
+
+void OutputSet::add(std::unique_ptr<OutputFile> file) {
+  file->finish();
+  files_.push_back(std::move(file));
+}
+
+void OutputSet::removeAfterPublishing(const std::string& path) { stale_.push_back(path); }
+
+void OutputSet::publish() {
+  std::vector<OutputFile*> files;
+  for (const auto& f : files_) files.push_back(f.get());
+  publish(files, stale_);
+}
+
+void OutputSet::publish(const std::vector<OutputFile*>& files, const std::vector<std::string>& stale) {
+  SignalsHeld held;
+  // The earlier targets, kept by a second name while the new ones go in: one rename is atomic by
+  // itself, so only a set of several needs them. A folder in the way is no file to keep (its
+  // rename fails and leaves it as it was).
+  std::vector<std::string> backups(files.size());
+  auto removeBackups = [&] {
+    for (const std::string& b : backups)
+      if (!b.empty()) ::unlink(b.c_str());
+  };
+  for (size_t i = 0; i < files.size() && files.size() > 1; ++i) {
+    const std::string& target = files[i]->path_;
+    struct stat st {};
+    if (::lstat(target.c_str(), &st) != 0 || S_ISDIR(st.st_mode)) continue;
+    const std::string backup = hiddenNameFor(target, ".old");
+    int linked = ::link(target.c_str(), backup.c_str());
+    // A leftover of a killed run with our pid: ours to replace.
+    if (linked != 0 && errno == EEXIST && ::unlink(backup.c_str()) == 0) linked = ::link(target.c_str(), backup.c_str());
+    if (linked != 0) {
+      const int error = errno;
+      removeBackups();
+      throw InputError(target + ": cannot keep the earlier file as " + backup + " while the outputs are replaced (" +
+                       osError(error) + ")");
+    }
+    backups[i] = backup;
+  }
+  for (size_t i = 0; i < files.size(); ++i) {
+    OutputFile& f = *files[i];
+    if (::rename(f.tempPath_.c_str(), f.path_.c_str()) == 0) {
+      f.published_ = true;
+      releaseSlot(f.slot_);
+      continue;
+    }
+    std::string message = f.path_ + ": cannot rename the finished file into place (" + osError(errno) + ")";
+    // Undone in reverse: each earlier target back to what it was, or gone where it was not there.
+    for (size_t j = i; j-- > 0;) {
+      const std::string& target = files[j]->path_;
+      const bool undone = backups[j].empty() ? ::unlink(target.c_str()) == 0 : ::rename(backups[j].c_str(), target.c_str()) == 0;
+      if (undone) backups[j].clear();
+      else message += "; " + target + " could not be put back (" + osError(errno) + ")" +
+                      (backups[j].empty() ? "" : ": its earlier contents are in " + backups[j]);
+    }
+    removeBackups();
+    throw InputError(message);
+  }
+  // The folders' new entries reach the disk too. Some file systems cannot fsync a folder
+  // (EINVAL): the renames are then as durable as they allow.
+  std::map<std::string, std::string> folders; // folder -> the first output in it, for the message
+  for (const OutputFile* f : files) folders.emplace(folderOf(f->path_).string(), f->path_);
+  for (const auto& [dir, path] : folders) {
+    int dirFd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dirFd < 0) continue;
     bool synced = ::fsync(dirFd) == 0 || errno == EINVAL;
     int error = errno;
     ::close(dirFd);
-    if (!synced) throw InputError(path_ + ": written, but its folder could not be synced (" + osError(error) + ")");
+    if (!synced) {
+      removeBackups();
+      throw InputError(path + ": written, but its folder could not be synced (" + osError(error) + ")");
+    }
+  }
+  removeBackups();
+  for (const std::string& path : stale) ::unlink(path.c_str());
+}
+
+void checkDistinctOutputs(const std::vector<std::pair<std::string, std::string>>& outputs) {
+  std::vector<std::pair<fs::path, size_t>> seen;
+  for (size_t i = 0; i < outputs.size(); ++i) {
+    const auto& [option, path] = outputs[i];
+    if (path.empty()) continue;
+    std::error_code ec;
+    fs::path canonical = fs::weakly_canonical(fs::absolute(path), ec);
+    if (ec) canonical = fs::absolute(path).lexically_normal();
+    for (const auto& [other, j] : seen)
+      if (other == canonical)
+        throw UsageError(option + " " + path + ": the same file as " + outputs[j].first + " " + outputs[j].second +
+                         " (each output needs a name of its own)");
+    seen.emplace_back(canonical, i);
   }
 }
 

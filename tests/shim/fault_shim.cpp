@@ -4,10 +4,19 @@
 //   VKDEMO_SHIM_ABORT_IN_DECODE=1  libpng's png_read_info() and ISA-L's isal_inflate() (vkdemo's
 //                                  own PNG decoder) print a line to stderr and abort, as a
 //                                  crashing decoder or a sanitizer report would.
+//   VKDEMO_SHIM_SIGTERM_AT_RENAME=N  the N-th rename() first raises SIGTERM in the calling thread
+//                                  (the worst moment for a set of outputs: some renamed, some
+//                                  not), then renames, should the process still be there.
+//   VKDEMO_SHIM_SIGTERM_THREAD=1   ... from a new thread with nothing blocked instead, joined
+//                                  before the rename: a signal that another thread of the
+//                                  process receives while this one renames.
+#include <atomic>
 #include <cerrno>
+#include <csignal>
 #include <cstdlib>
 #include <cstring>
 #include <dlfcn.h>
+#include <pthread.h>
 #include <unistd.h>
 
 extern "C" {
@@ -20,6 +29,29 @@ int fsync(int fd) {
   using Fn = int (*)(int);
   static Fn real = reinterpret_cast<Fn>(dlsym(RTLD_NEXT, "fsync"));
   return real(fd);
+}
+
+static void* raiseSigtermUnblocked(void*) {
+  sigset_t none;
+  sigemptyset(&none);
+  pthread_sigmask(SIG_SETMASK, &none, nullptr);
+  raise(SIGTERM);
+  return nullptr;
+}
+
+int rename(const char* from, const char* to) {
+  static std::atomic<int> renames{0};
+  const char* at = std::getenv("VKDEMO_SHIM_SIGTERM_AT_RENAME");
+  if (at && ++renames == std::atoi(at)) {
+    pthread_t thread;
+    if (std::getenv("VKDEMO_SHIM_SIGTERM_THREAD") && pthread_create(&thread, nullptr, raiseSigtermUnblocked, nullptr) == 0)
+      pthread_join(thread, nullptr);
+    else
+      raise(SIGTERM);
+  }
+  using Fn = int (*)(const char*, const char*);
+  static Fn real = reinterpret_cast<Fn>(dlsym(RTLD_NEXT, "rename"));
+  return real(from, to);
 }
 
 static void abortIfAsked() {
