@@ -1,12 +1,14 @@
-// Commands that write several files (`bake` with --height, --mask and --gltf; `material` with
-// --albedo) leave all of them old or all new: under a write failure at the second output, a
-// folder in the way of a later one, and SIGTERM between two renames (the fault shim's
-// VKDEMO_SHIM_SIGTERM_AT_RENAME).
+// Commands that write several files (`bake` with --height, --mask and --gltf; `tangents` to a
+// .gltf and its .bin; `material` with --albedo) leave all of them old or all new: under a write
+// failure at the second output, a folder in the way of a later one, and SIGTERM between two
+// renames (the fault shim's VKDEMO_SHIM_SIGTERM_AT_RENAME). A .gltf on disk always loads.
 #include "bake_fixture.h"
+#include "core/gltf_loader.h"
 #include "crafted_images.h"
 #include "process_util.h"
 #include "test_util.h"
 
+#include <tiny_gltf.h>
 
 #include <csignal>
 #include <cstring>
@@ -186,4 +188,170 @@ TEST(OutputSets, TwoOutputsWithOneNameAreRefusedFirst) {
   EXPECT_EQ(m.exitCode, 2) << m.err;
   EXPECT_EQ(m.err.rfind("vkdemo: --albedo " + dir.path("./x.png") + ": the same file as --height " + x, 0), 0u) << m.err;
   EXPECT_TRUE(dir.entries().empty());
+}
+
+namespace {
+
+// A quad as m.gltf + m.bin: POSITION, NORMAL, TEXCOORD_0, no TANGENT, and `jsonPadding` bytes
+// of extras, so that the .gltf can be made larger than its .bin.
+const float kQuad[4][3] = {{0, 0, 0}, {2, 0, 0}, {2, 3, 0}, {0, 3, 0}};
+void writeQuadGltf(const std::string& path, size_t jsonPadding) {
+  tinygltf::Model m;
+  m.asset.version = "2.0";
+  std::vector<float> data;
+  for (const auto& p : kQuad) data.insert(data.end(), {p[0], p[1], p[2]});
+  for (int i = 0; i < 4; ++i) data.insert(data.end(), {0.0f, 0.0f, 1.0f});
+  for (const auto& p : kQuad) data.insert(data.end(), {p[0] / 2, p[1] / 3});
+  const uint16_t indices[6] = {0, 1, 2, 0, 2, 3};
+  tinygltf::Buffer buffer;
+  buffer.uri = fs::path(path).stem().string() + ".bin";
+  buffer.data.resize(data.size() * 4 + sizeof indices);
+  std::memcpy(buffer.data.data(), data.data(), data.size() * 4);
+  std::memcpy(buffer.data.data() + data.size() * 4, indices, sizeof indices);
+  m.buffers.push_back(buffer);
+  auto view = [&](size_t offset, size_t length, int target) {
+    tinygltf::BufferView v;
+    v.buffer = 0;
+    v.byteOffset = offset;
+    v.byteLength = length;
+    v.target = target;
+    m.bufferViews.push_back(v);
+    return int(m.bufferViews.size() - 1);
+  };
+  auto accessor = [&](int bufferView, int componentType, size_t count, int type) {
+    tinygltf::Accessor a;
+    a.bufferView = bufferView;
+    a.componentType = componentType;
+    a.count = count;
+    a.type = type;
+    m.accessors.push_back(a);
+    return int(m.accessors.size() - 1);
+  };
+  tinygltf::Primitive p;
+  p.mode = TINYGLTF_MODE_TRIANGLES;
+  p.attributes["POSITION"] = accessor(view(0, 48, TINYGLTF_TARGET_ARRAY_BUFFER), TINYGLTF_COMPONENT_TYPE_FLOAT, 4, TINYGLTF_TYPE_VEC3);
+  m.accessors.back().minValues = {0, 0, 0};
+  m.accessors.back().maxValues = {2, 3, 0};
+  p.attributes["NORMAL"] = accessor(view(48, 48, TINYGLTF_TARGET_ARRAY_BUFFER), TINYGLTF_COMPONENT_TYPE_FLOAT, 4, TINYGLTF_TYPE_VEC3);
+  p.attributes["TEXCOORD_0"] = accessor(view(96, 32, TINYGLTF_TARGET_ARRAY_BUFFER), TINYGLTF_COMPONENT_TYPE_FLOAT, 4, TINYGLTF_TYPE_VEC2);
+  p.indices = accessor(view(128, 12, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER), TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, 6,
+                       TINYGLTF_TYPE_SCALAR);
+  tinygltf::Mesh mesh;
+  mesh.primitives.push_back(p);
+  m.meshes.push_back(mesh);
+  tinygltf::Node node;
+  node.mesh = 0;
+  m.nodes.push_back(node);
+  tinygltf::Scene scene;
+  scene.nodes = {0};
+  m.scenes.push_back(scene);
+  m.defaultScene = 0;
+  if (jsonPadding) {
+    tinygltf::Value::Object extras;
+    extras["padding"] = tinygltf::Value(std::string(jsonPadding, 'p'));
+    m.asset.extras = tinygltf::Value(extras);
+  }
+  tinygltf::TinyGLTF writer;
+  ASSERT_TRUE(writer.WriteGltfSceneToFile(&m, path, false, false, true, false));
+}
+
+// The model at `path` loads, and is the quad: every vertex at one of its corners.
+void expectLoadsTheQuad(const std::string& path) {
+  Scene scene;
+  try {
+    scene = loadGltf(path);
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << path << " no longer loads: " << e.what();
+    return;
+  }
+  ASSERT_EQ(scene.objects.size(), 1u);
+  ASSERT_EQ(scene.objects[0].mesh.indices.size(), 6u);
+  for (const Vertex& v : scene.objects[0].mesh.vertices) {
+    bool corner = false;
+    for (const auto& p : kQuad) corner = corner || glm::length(v.position - glm::vec3(p[0], p[1], p[2])) < 1e-6f;
+    EXPECT_TRUE(corner) << path << ": a vertex at (" << v.position.x << ", " << v.position.y << ", " << v.position.z << ")";
+  }
+}
+
+// The .bin the .gltf at `path` names.
+std::string binaryOf(const std::string& path) {
+  tinygltf::Model m;
+  tinygltf::TinyGLTF loader;
+  std::string err, warn;
+  EXPECT_TRUE(loader.LoadASCIIFromFile(&m, &err, &warn, path)) << err;
+  return m.buffers.empty() ? "" : m.buffers[0].uri;
+}
+
+} // namespace
+
+// In place, the new buffer takes a name that no file has (m.1.bin beside m.bin, then m.bin
+// again), the .gltf follows, and the old buffer goes last. Nothing but the pair is left.
+TEST(OutputSets, TangentsInPlaceAlternatesTheBinaryName) {
+  TempDir dir;
+  const std::string m = dir.path("m.gltf");
+  writeQuadGltf(m, 0);
+  for (const char* expected : {"m.1.bin", "m.bin", "m.1.bin"}) {
+    FaultRun r = runVkdemoWith({"tangents", m, "-o", m, "--force"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(binaryOf(m), expected);
+    EXPECT_EQ(dir.entries(), (std::vector<std::string>{expected, "m.gltf"}));
+    expectLoadsTheQuad(m);
+  }
+  // A file of the name that is not the replaced model's buffer is left alone.
+  writeBytes(dir.path("out.bin"), "someone else's");
+  FaultRun r = runVkdemoWith({"tangents", m, "-o", dir.path("out.gltf")});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(binaryOf(dir.path("out.gltf")), "out.1.bin");
+  EXPECT_EQ(readWhole(dir.path("out.bin")), "someone else's");
+}
+
+// `tangents m.gltf -o m.gltf --force` on a full disk (writes failing past a limit the new .bin
+// fits under and the .gltf does not): both files as they were, and the model loads. Before,
+// m.bin was renamed first and the old m.gltf then described a buffer it no longer had.
+TEST(OutputSets, TangentsInPlaceWriteFailureLeavesTheModelLoadable) {
+  TempDir dir;
+  const std::string m = dir.path("m.gltf");
+  writeQuadGltf(m, 200000);
+  ASSERT_GT(fs::file_size(m), 150000u);
+  ASSERT_LT(fs::file_size(dir.path("m.bin")), 1000u);
+  const auto before = snapshot(dir);
+  FaultRun r = runVkdemoWith({"tangents", m, "-o", m, "--force"}, {.fileSizeLimit = 100000});
+  EXPECT_GT(r.exitCode, 0);
+  EXPECT_EQ(r.errLines().size(), 1u) << r.err;
+  EXPECT_NE(r.err.find(m + ": cannot write (File too large)"), std::string::npos) << r.err;
+  EXPECT_EQ(snapshot(dir), before);
+  expectLoadsTheQuad(m);
+}
+
+// SIGTERM at the .bin's rename or at the .gltf's, in the renaming thread or another: the model
+// in place still loads, and the folder holds the pair and nothing else.
+TEST(OutputSets, TangentsInPlaceSigtermLeavesTheModelLoadable) {
+  TempDir dir;
+  const std::string m = dir.path("m.gltf");
+  for (bool otherThread : {false, true})
+    for (const char* at : {"1", "2"}) {
+      SCOPED_TRACE(std::string("SIGTERM at rename ") + at + (otherThread ? " from another thread" : ""));
+      for (const std::string& name : dir.entries()) fs::remove(dir.path(name));
+      writeQuadGltf(m, 0);
+      Faults shim{.env = {"LD_PRELOAD=" VKDEMO_FAULT_SHIM, std::string("VKDEMO_SHIM_SIGTERM_AT_RENAME=") + at}};
+      if (otherThread) shim.env.push_back("VKDEMO_SHIM_SIGTERM_THREAD=1");
+      FaultRun r = runVkdemoWith({"tangents", m, "-o", m, "--force"}, shim);
+      EXPECT_EQ(r.signal, SIGTERM) << r.err;
+      expectLoadsTheQuad(m);
+      EXPECT_EQ(dir.entries(), (std::vector<std::string>{binaryOf(m), "m.gltf"}));
+    }
+}
+
+// A folder in the way of the .gltf: its rename fails after the .bin's, which is undone.
+TEST(OutputSets, TangentsFolderInTheWayOfTheGltfLeavesNoBinary) {
+  TempDir dir;
+  const std::string m = dir.path("m.gltf");
+  writeQuadGltf(m, 0);
+  fs::create_directories(dir.path("out.gltf"));
+  writeBytes(dir.path("out.gltf/inside"), "x");
+  const auto before = snapshot(dir);
+  FaultRun r = runVkdemoWith({"tangents", m, "-o", dir.path("out.gltf")});
+  EXPECT_GT(r.exitCode, 0);
+  EXPECT_NE(r.err.find(dir.path("out.gltf") + ": cannot rename the finished file into place"), std::string::npos) << r.err;
+  EXPECT_EQ(snapshot(dir), before);
 }

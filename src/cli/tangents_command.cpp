@@ -61,7 +61,10 @@ Runner addTangentsCommand(CLI::App& app) {
               "written as triangle lists. Images and buffers from other files are embedded in the output.\n"
               "Example: vkdemo tangents scan.glb -o scan_with_tangents.glb");
   cmd->add_option("INPUT", o->input, "glTF 2.0 model (.gltf or .glb)")->required();
-  cmd->add_option("-o,--output", o->output, "Model to write: .glb, or .gltf with NAME.bin beside it (written atomically)")
+  cmd->add_option("-o,--output", o->output,
+                  "Model to write: .glb, or .gltf with NAME.bin beside it (NAME.1.bin, NAME.2.bin ... where that name "
+                  "is taken: the .bin the replaced NAME.gltf used goes once the new one is in place; written atomically, "
+                  "in place too)")
       ->required();
   std::map<std::string, TangentMethod> methods{{"mikktspace", TangentMethod::MikkTSpace}, {"average", TangentMethod::Average}};
   cmd->add_option("--tangents", o->method, "mikktspace (what glTF asks for) or average (the lecture notes' method)")

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <set>
@@ -396,6 +397,54 @@ void checkGltfOutputPath(const std::string& path) {
   if (!std::filesystem::is_directory(dir, ec)) throw InputError(path + ": folder " + dir.string() + " does not exist");
 }
 
+namespace {
+
+// NAME.bin, or NAME.N.bin (N = 1, 2 ...): the names this writer gives the buffer of NAME.gltf.
+bool isBinaryNameFor(const std::string& name, const std::string& stem) {
+  if (name == stem + ".bin") return true;
+  const std::string head = stem + ".", tail = ".bin";
+  if (name.size() <= head.size() + tail.size() || name.compare(0, head.size(), head) != 0 ||
+      name.compare(name.size() - tail.size(), tail.size(), tail) != 0)
+    return false;
+  for (size_t i = head.size(); i < name.size() - tail.size(); ++i)
+    if (name[i] < '0' || name[i] > '9') return false;
+  return true;
+}
+
+// The first of NAME.bin, NAME.1.bin, NAME.2.bin ... that is no file in `dir`: a name the .gltf
+// being replaced cannot be using, so the old pair loads until the new .gltf takes its place.
+std::string freshBinaryName(const std::filesystem::path& dir, const std::string& stem) {
+  for (int n = 0;; ++n) {
+    const std::string name = stem + (n ? "." + std::to_string(n) : "") + ".bin";
+    std::error_code ec;
+    if (std::filesystem::symlink_status(dir / name, ec).type() == std::filesystem::file_type::not_found) return name;
+  }
+}
+
+// The buffers that the .gltf now at `path` has beside it under this writer's names: left over
+// once a new .gltf replaces it. None where there is no such file or it holds no JSON (a file
+// that cannot be read leaves its .bin where it is: a stray file, no harm to the new pair).
+std::vector<std::string> binariesOf(const std::filesystem::path& path) {
+  std::vector<std::string> found;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return found;
+  nlohmann::json json;
+  try {
+    std::ifstream in(path, std::ios::binary);
+    json = nlohmann::json::parse(in, nullptr, false);
+  } catch (const std::exception&) { // a read error (libstdc++'s filebuf throws on EIO)
+    return found;
+  }
+  if (!json.is_object() || !json.contains("buffers") || !json["buffers"].is_array()) return found;
+  for (const nlohmann::json& buffer : json["buffers"])
+    if (buffer.is_object() && buffer.contains("uri") && buffer["uri"].is_string() &&
+        isBinaryNameFor(buffer["uri"].get<std::string>(), path.stem().string()))
+      found.push_back((path.parent_path() / buffer["uri"].get<std::string>()).string());
+  return found;
+}
+
+} // namespace
+
 void writeGltfModel(tinygltf::Model& model, const std::string& path, OutputSet& outputs) {
   checkGltfOutputPath(path);
   const std::filesystem::path p(path);
@@ -408,7 +457,7 @@ void writeGltfModel(tinygltf::Model& model, const std::string& path, OutputSet& 
 
   // tinygltf writes the JSON, from the model with its buffer's bytes moved out (copying tens of
   // megabytes through its stream costs more than the tangents); the bytes go to the file as
-  // they are: a .glb's BIN chunk, or NAME.bin beside a .gltf, named in buffer 0's uri.
+  // they are: a .glb's BIN chunk, or a .bin beside a .gltf, named in buffer 0's uri.
   std::vector<unsigned char> bin;
   if (!model.buffers.empty()) bin.swap(model.buffers[0].data);
   tinygltf::TinyGLTF gltf;
@@ -424,7 +473,12 @@ void writeGltfModel(tinygltf::Model& model, const std::string& path, OutputSet& 
   const std::vector<unsigned char>& data = model.buffers.empty() ? bin : model.buffers[0].data;
   if (!data.empty()) json["buffers"][0]["byteLength"] = data.size();
   if (ext == ".gltf") {
-    const std::string binName = p.stem().string() + ".bin";
+    // The new .bin first, under a fresh name, then the .gltf that names it, then the old .bin
+    // removed: at no instant does the .gltf on disk name a .bin it does not fit.
+    const std::string binName = freshBinaryName(dir, p.stem().string());
+    // (Never the new one: a broken .gltf may name a .bin that is not there, whose name it took.)
+    for (const std::string& old : binariesOf(p))
+      if (std::filesystem::path(old).filename() != binName) outputs.removeAfterPublishing(old);
     if (!data.empty()) json["buffers"][0]["uri"] = binName;
     const std::string text = json.dump(2) + "\n";
     if (!data.empty()) {

@@ -40,13 +40,15 @@ struct GltfTangentReport {
 // it says otherwise). `file` names the model in messages; bad data is an InputError.
 GltfTangentReport addTangents(tinygltf::Model& model, TangentMethod method, bool force, const std::string& file);
 
-// Writes `model` to `path`: .glb (one file), or .gltf with its buffer beside it as NAME.bin.
-// Buffers are packed into one, without accessors and buffer views no part of the file refers
-// to; images must be in buffer views (readGltfModel puts them there). Written under temporary
-// names and renamed into place when complete (core/output_file.h): the .bin before the .gltf.
-// Throws InputError naming the file: an extension other than .glb or .gltf, a folder that does
-// not exist, a failed write, or an extension (Draco, meshopt, GPU instancing) whose references
-// into the buffers vkdemo cannot rewrite.
+// Writes `model` to `path`: .glb (one file), or .gltf with its buffer beside it as NAME.bin, or
+// NAME.1.bin, NAME.2.bin ... where that name is taken: the first that is no file yet. Buffers
+// are packed into one, without accessors and buffer views no part of the file refers to; images
+// must be in buffer views (readGltfModel puts them there). Written under temporary names and
+// renamed into place when complete (core/output_file.h): a .gltf's new .bin first, then the
+// .gltf, then the .bin that the replaced NAME.gltf used (one of those names, beside it) removed,
+// so that the pair on disk always loads. Throws InputError naming the file: an extension other
+// than .glb or .gltf, a folder that does not exist, a failed write, or an extension (Draco,
+// meshopt, GPU instancing) whose references into the buffers vkdemo cannot rewrite.
 void writeGltfModel(tinygltf::Model& model, const std::string& path);
 // The same files, complete under their temporary names, added to `outputs` to be published with
 // the caller's other files.
