@@ -13,6 +13,7 @@
 #include <fstream>
 #include <map>
 
+#include "bake_fixture.h"
 #include "core/gltf_access.h"
 #include "core/gltf_loader.h"
 #include "test_util.h"
@@ -454,5 +455,21 @@ TEST(TangentsCli, BadInputLeavesNoFile) {
     EXPECT_NE(r.err.find(named), std::string::npos) << r.err;
     const std::vector<std::string> left = dir.entries();
     EXPECT_EQ(left, (std::vector<std::string>{"junk.glb", "truncated.glb"}));
+  }
+}
+
+// A file in which no primitive can get tangents (no TEXCOORD_0 anywhere) is an error naming the
+// file and why, as the README says, with no output; it used to warn, exit 0 and write the model.
+TEST(TangentsCli, NoPrimitiveThatCanGetTangentsIsAnError) {
+  TempDir dir;
+  const std::string in = dir.path("no_uvs.glb");
+  writeMeshGlb(in, flatLowPoly(), false);
+  for (const char* out : {"out.glb", "out.gltf"}) {
+    RunResult r = runVkdemo({"tangents", in, "-o", dir.path(out)});
+    EXPECT_EQ(r.exitCode, 1) << r.err;
+    EXPECT_EQ(r.err, "vkdemo: " + in + ": mesh 0 primitive 0: no TEXCOORD_0: tangents need texture coordinates; no primitive "
+                     "can get tangents, so nothing was written\n");
+    EXPECT_EQ(r.out, "");
+    EXPECT_EQ(dir.entries(), std::vector<std::string>{"no_uvs.glb"});
   }
 }

@@ -35,7 +35,13 @@ void runTangents(const TangentsOptions& o) {
   const auto t1 = Clock::now();
   const GltfTangentReport r = addTangents(model, o.method, o.force, o.input);
   const double addMs = msSince(t1);
-  for (const std::string& note : r.notes) std::fprintf(stderr, "vkdemo: warning: %s\n", note.c_str());
+  // A file none of whose primitives can have tangents (no TEXCOORD_0 anywhere, say) is no job done.
+  if (r.primitivesProcessed + r.primitivesKept == 0)
+    throw InputError((r.notes.empty() ? o.input + ": has no triangle primitive"
+                                      : r.notes.front() + (r.notes.size() > 1 ? " (and " + std::to_string(r.notes.size() - 1) +
+                                                                                    " more primitives skipped)" : "")) +
+                     "; no primitive can get tangents, so nothing was written");
+  for (const std::string& note : r.notes) std::fprintf(stderr, "vkdemo: warning: %s, left as it was\n", note.c_str());
   const auto t2 = Clock::now();
   writeGltfModel(model, o.output);
   const double writeMs = msSince(t2), ms = msSince(start);

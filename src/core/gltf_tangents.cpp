@@ -134,7 +134,7 @@ GltfTangentReport addTangents(tinygltf::Model& model, TangentMethod method, bool
                                " primitive " + std::to_string(pi);
       auto skip = [&](const std::string& why) {
         ++report.primitivesSkipped;
-        report.notes.push_back(file + ": " + what + ": " + why + ", left as it was");
+        report.notes.push_back(file + ": " + what + ": " + why);
       };
       if (p.mode != TINYGLTF_MODE_TRIANGLES && p.mode != TINYGLTF_MODE_TRIANGLE_STRIP && p.mode != TINYGLTF_MODE_TRIANGLE_FAN) {
         ++report.primitivesSkipped; // points and lines: no surface, no frame (not worth a line each)
