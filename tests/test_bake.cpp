@@ -451,6 +451,41 @@ TEST(BakeCli, BadInput) {
   EXPECT_TRUE(std::filesystem::exists(out));
 }
 
+// A cage more than kMaxCageReach (100) bounding radii away is refused before the rays: as an
+// option (exit status 2, the option named) or as a cage file (the file named). `--cage-offset
+// 1e19` used to abort inside Embree (its rays cannot start beyond ±1.8e18). Up to the limit, and
+// --max-distance over its whole range, the bake runs.
+TEST(BakeCli, CageReachIsLimitedAndTheRestOfTheRangeWorks) {
+  FlatFiles f; // the low-poly is [0,1]² at z = 0: bounding radius 0.7071
+  const std::string out = f.dir.path("out.png");
+  for (const char* offset : {"1e19", "71"}) {
+    RunResult r = runVkdemo(bakeArgs(f.high, f.low, out, {"--size", "16", "--cage-offset", offset}));
+    EXPECT_EQ(r.exitCode, 2) << r.err;
+    ASSERT_EQ(r.errLines().size(), 1u) << r.err;
+    EXPECT_EQ(r.err.rfind("vkdemo: --cage-offset " + std::string(offset == std::string("71") ? "71" : "1e+19") +
+                              ": at most 70.7107 here, 100 times the low-poly's bounding radius",
+                          0),
+              0u)
+        << r.err;
+  }
+  Mesh far = flatLowPoly();
+  for (Vertex& v : far.vertices) v.position.z += 1000.0f;
+  writeMeshGlb(f.dir.path("far.glb"), far);
+  RunResult cage = runVkdemo(bakeArgs(f.high, f.low, out, {"--size", "16", "--cage", f.dir.path("far.glb")}));
+  EXPECT_EQ(cage.exitCode, 1) << cage.err;
+  EXPECT_EQ(cage.err, "vkdemo: " + f.dir.path("far.glb") + ": the cage lies up to 1000 from the low-poly, more than 100 "
+                      "times its bounding radius (0.707107): rays cast from so far lose a float's precision\n");
+  EXPECT_FALSE(std::filesystem::exists(out));
+  for (const std::vector<std::string>& ok : {std::vector<std::string>{"--cage-offset", "70"},
+                                             std::vector<std::string>{"--cage-offset", "0.05", "--max-distance", "1e30"}}) {
+    std::vector<std::string> extra = {"--size", "16"};
+    extra.insert(extra.end(), ok.begin(), ok.end());
+    RunResult r = runVkdemo(bakeArgs(f.high, f.low, out, extra));
+    EXPECT_EQ(r.exitCode, 0) << ok[1] << ": " << r.err;
+    EXPECT_NE(r.out.find("misses 0 "), std::string::npos) << r.out;
+  }
+}
+
 // The --gltf output carries the heights and their depth where the loader finds them, so the
 // relief modes render it with nothing else given.
 TEST(BakeCli, GltfCarriesHeightsForTheRenderer) {

@@ -149,6 +149,13 @@ BakeTimes runBake(const BakeOptions& o, bool quiet) {
   times.loadMs = msSince(start);
 
   const Bounds lowBounds = sceneBounds(lowScene);
+  if (o.cageOffset && *o.cageOffset > kMaxCageReach * lowBounds.radius()) {
+    char why[200];
+    std::snprintf(why, sizeof why, "--cage-offset %g: at most %g here, %g times the low-poly's bounding radius (rays cast from "
+                  "further lose a float's precision)", double(*o.cageOffset), double(kMaxCageReach * lowBounds.radius()),
+                  double(kMaxCageReach));
+    throw UsageError(why);
+  }
   s.cageOffset = o.cageOffset.value_or(0.02f * lowBounds.radius());
   s.space = o.space;
   s.maxDistance = o.maxDistance;
@@ -253,7 +260,8 @@ Runner addBakeCommand(CLI::App& app) {
       ->transform(oneOf(spaces))
       ->default_str("tangent");
   auto* offset = cmd->add_option("--cage-offset", o->cageOffset,
-                                 "Cage: the low-poly pushed out by D along its smoothed normals (default 2% of its bounding radius)")
+                                 "Cage: the low-poly pushed out by D along its smoothed normals (default 2% of its bounding "
+                                 "radius, at most 100 times it)")
                      ->check(numberIn({0, 1e30, true}));
   cmd->add_option("--cage", o->cage, "Cage mesh with the low-poly's topology (triangles corner for corner)")->excludes(offset);
   cmd->add_option("--max-distance", o->maxDistance,

@@ -11,6 +11,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <mutex>
 #include <stdexcept>
@@ -341,6 +342,20 @@ BakeResult bakeMaps(const Mesh& low, const Mesh& high, const BakeSettings& s, co
   } else {
     const std::vector<glm::vec3> smooth = smoothedNormals(low);
     for (size_t i = 0; i < smooth.size(); ++i) cageOffsets[i] = s.cageOffset * smooth[i];
+  }
+  glm::vec3 lo(HUGE_VALF), hi(-HUGE_VALF);
+  float reach = 0.0f;
+  for (size_t i = 0; i < low.vertices.size(); ++i) {
+    lo = glm::min(lo, low.vertices[i].position);
+    hi = glm::max(hi, low.vertices[i].position);
+    reach = std::max(reach, glm::length(cageOffsets[i]));
+  }
+  const float radius = 0.5f * glm::length(hi - lo);
+  if (!(reach <= kMaxCageReach * radius)) {
+    char why[200];
+    std::snprintf(why, sizeof why, "the cage lies up to %g from the low-poly, more than %g times its bounding radius (%g): "
+                  "rays cast from so far lose a float's precision", double(reach), double(kMaxCageReach), double(radius));
+    throw std::invalid_argument(why);
   }
 
   BakeResult r;

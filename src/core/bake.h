@@ -20,6 +20,12 @@ enum class BakeSpace { Tangent, Object };
 // Largest side of a bake: the rasteriser's fixed-point coordinates stay exact well beyond it.
 constexpr int kMaxBakeSide = 32768;
 
+// The furthest a cage may lie from the low-poly, in multiples of the low-poly's bounding radius.
+// A ray's origin is a float, so what it finds loses precision with its distance (measured on a
+// tilted relief: heights 0.02% off at 141 radii, 0.8% at 1414, 20% and misses at 141000), and
+// Embree aborts on an origin beyond ±1.8e18.
+constexpr float kMaxCageReach = 100.0f;
+
 struct BakeSettings {
   int width = 1024, height = 1024;
   BakeSpace space = BakeSpace::Tangent;
@@ -57,7 +63,8 @@ struct BakeResult {
 using BakeProgress = std::function<void(double)>;
 
 // Both meshes in one space (worldMesh below). Throws std::invalid_argument where the inputs make
-// no bake: a low-poly without UV area, a cage with another topology, bad settings.
+// no bake: a low-poly without UV area, a cage with another topology or beyond kMaxCageReach, bad
+// settings.
 BakeResult bakeMaps(const Mesh& low, const Mesh& high, const BakeSettings& settings,
                     const BakeProgress& progress = {});
 
