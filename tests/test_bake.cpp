@@ -4,6 +4,7 @@
 #include "bake_fixture.h"
 #include "core/bake.h"
 #include "core/gltf_loader.h"
+#include "process_util.h"
 #include "test_util.h"
 
 #include <OpenImageIO/imagebuf.h>
@@ -524,5 +525,82 @@ TEST(BakeCli, GltfPassesTheValidator) {
   const int status = std::system(("node " + shellQuote(validator) + " " + shellQuote(glb) + " >/dev/null").c_str());
   EXPECT_EQ(status, 0);
 }
+
+// ---- bench bake's Blender --------------------------------------------------------------------
+
+// A stand-in `blender` first on the PATH: a script that writes its arguments, one a line, to
+// `args` beside `bin/`, then runs `body` ($8 is the EXR it is asked to write, $EXR a flat one).
+struct FakeBlender {
+  TempDir dir;
+  std::string args = dir.path("args"), exr = dir.path("blender.exr");
+  explicit FakeBlender(const std::string& body) {
+    std::filesystem::create_directories(dir.path("bin"));
+    const std::string script = dir.path("bin/blender");
+    std::ofstream(script) << "#!/bin/sh\nEXR=" << shellQuote(exr) << "\nfor a in \"$@\"; do printf '%s\\n' \"$a\"; done > "
+                          << shellQuote(args) << "\n" << body << "\n";
+    std::filesystem::permissions(script, std::filesystem::perms::owner_all);
+    // A flat normal map for the stand-in to hand back.
+    std::vector<float> flat(16 * 16 * 3);
+    for (size_t k = 0; k < flat.size(); ++k) flat[k] = k % 3 == 2 ? 1.0f : 0.5f;
+    auto out = OIIO::ImageOutput::create(exr);
+    EXPECT_TRUE(out && out->open(exr, OIIO::ImageSpec(16, 16, 3, OIIO::TypeDesc::FLOAT)));
+    EXPECT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, flat.data()));
+    out->close();
+  }
+  // `vkdemo bench bake` at its smallest, with this Blender and its folder as TMPDIR.
+  FaultRun run(const std::string& blenderScript) const {
+    return runVkdemoWith({"bench", "bake", "--size", "16", "--grid", "2", "--blender-script", blenderScript},
+                         {.env = {"PATH=" + dir.path("bin") + ":" + std::getenv("PATH"), "TMPDIR=" + dir.dir().string()}});
+  }
+};
+
+// The script's name, quotes and semicolons and all, reaches Blender as one argument, and runs
+// nothing: bench bake used to build a shell command of it (`'...'; touch pwned; '...'` ran).
+TEST(BakeBench, BlenderGetsItsArgumentsWithoutAShell) {
+  FakeBlender blender("cp \"$EXR\" \"$8\"");
+  const std::string pwned = blender.dir.path("pwned");
+  const std::string script = blender.dir.path("x'; touch " + pwned + "; echo '.py");
+  const FaultRun r = blender.run(script);
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(pwned)) << "the script's name ran as a command";
+  std::vector<std::string> argv;
+  std::istringstream lines(readWhole(blender.args));
+  for (std::string line; std::getline(lines, line);) argv.push_back(line);
+  ASSERT_EQ(argv.size(), 11u) << readWhole(blender.args);
+  EXPECT_EQ(std::vector<std::string>(argv.begin(), argv.begin() + 5),
+            (std::vector<std::string>{"-b", "--factory-startup", "--python", script, "--"}));
+  EXPECT_EQ(std::filesystem::path(argv[7]).filename(), "blender.exr");
+  EXPECT_EQ(argv[8], "16");
+  EXPECT_NE(r.out.find("Blender 3.4 Cycles bake"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("vkdemo / Blender: "), std::string::npos) << r.out;
+  // The bench's folder under TMPDIR is gone.
+  EXPECT_EQ(blender.dir.entries(), (std::vector<std::string>{"args", "bin", "blender.exr"}));
+}
+
+// A Blender that fails (an exit status, a signal, no output file) fails the bench with one line
+// and no speed ratio; it used to be reported as "skipped", or timed all the same.
+TEST(BakeBench, AFailingBlenderFailsTheBench) {
+  const struct {
+    std::string body, says;
+  } cases[] = {
+      {"exit 3", "vkdemo: bench bake: Blender failed (exit status 3) running "},
+      {"kill -9 $$", "vkdemo: bench bake: Blender failed (killed by signal 9 (Killed)) running "},
+      {"exit 0", "vkdemo: bench bake: Blender exited 0 but wrote no readable "},
+  };
+  for (const auto& c : cases) {
+    FakeBlender blender(c.body);
+    const FaultRun r = blender.run(blender.dir.path("script.py"));
+    EXPECT_EQ(r.exitCode, 1) << c.body << ": " << r.err;
+    // (Before it, `vkdemo bake` in a pipe prints its progress.)
+    std::vector<std::string> messages;
+    for (const std::string& line : r.errLines())
+      if (line.rfind("vkdemo: ", 0) == 0) messages.push_back(line);
+    ASSERT_EQ(messages.size(), 1u) << r.err;
+    EXPECT_EQ(messages[0].rfind(c.says, 0), 0u) << r.err;
+    EXPECT_EQ(r.out.find("vkdemo / Blender"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("vkdemo bake (whole command"), std::string::npos) << r.out;
+  }
+}
+
 } // namespace
 } // namespace vkdemo::test

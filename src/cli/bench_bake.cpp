@@ -1,23 +1,33 @@
 // `vkdemo bench bake`: the whole `vkdemo bake` command on a high-poly of about a million
 // triangles over a 512-triangle plane, and Blender's Cycles bake of the same files in the same
 // run (bench/blender_bake.py) when `blender` is installed; each map's error against the analytic
-// normals. Never part of the tests.
+// normals. Its timings are never part of the tests; how it runs Blender is (tests/test_bake.cpp,
+// with a stand-in `blender` on the PATH).
 #include "cli/commands.h"
 #include "cli/option_checks.h"
 #include "core/baked_gltf.h"
 #include "core/image_io.h"
+#include "core/scope_exit.h"
 
 #include <OpenImageIO/imagebuf.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <fcntl.h>
 #include <filesystem>
 #include <memory>
 #include <numbers>
+#include <spawn.h>
+#include <stdexcept>
 #include <string>
+#include <sys/wait.h>
 #include <unistd.h>
 #include <vector>
+
+extern char** environ;
 
 namespace vkdemo {
 namespace {
@@ -65,11 +75,47 @@ Mesh grid(int n, bool displaced) {
   return m;
 }
 
-double secondsOf(const std::string& command) {
+// How a child process went: `startError` where it never ran (ENOENT: no such program on the
+// PATH), else its wait status and wall time.
+struct ChildRun {
+  int startError = 0;
+  int status = 0;
+  double seconds = 0;
+};
+
+// Runs `args` (args[0] looked up on the PATH) by posix_spawnp, no shell: each element reaches
+// the child as one argument, quotes and semicolons included. Output to /dev/null when `quiet`.
+ChildRun runChild(const std::vector<std::string>& args, bool quiet) {
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  if (quiet) {
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  }
+  std::fflush(stdout); // the child's lines after ours
+  ChildRun run;
   const auto t0 = std::chrono::steady_clock::now();
-  const int status = std::system(command.c_str());
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return status == 0 ? s : -1.0;
+  pid_t pid = 0;
+  run.startError = posix_spawnp(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (run.startError) return run;
+  while (waitpid(pid, &run.status, 0) < 0 && errno == EINTR) {
+  }
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return run;
+}
+
+bool succeeded(const ChildRun& run) { return !run.startError && WIFEXITED(run.status) && WEXITSTATUS(run.status) == 0; }
+
+// "exit status 3", "killed by signal 9 (Killed)", "cannot be started (...)".
+std::string howItEnded(const ChildRun& run) {
+  if (run.startError) return "cannot be started (" + std::string(std::strerror(run.startError)) + ")";
+  if (WIFSIGNALED(run.status))
+    return "killed by signal " + std::to_string(WTERMSIG(run.status)) + " (" + strsignal(WTERMSIG(run.status)) + ")";
+  return "exit status " + std::to_string(WEXITSTATUS(run.status));
 }
 
 // Mean and 99th percentile of the angle to the analytic normals, 2 texels from the border.
@@ -99,11 +145,13 @@ MapError mapError(const std::string& path) {
   return out;
 }
 
-std::string quoted(const std::string& s) { return "'" + s + "'"; }
-
 void benchBake(const BenchBakeOptions& o) {
   const auto dir = std::filesystem::temp_directory_path() / ("vkdemo-bench-bake-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
+  ScopeExit removeDir([&] {
+    if (o.keep) std::printf("  files kept in %s\n", dir.c_str());
+    else std::filesystem::remove_all(dir);
+  });
   const std::string high = (dir / "high.glb").string(), low = (dir / "low.glb").string();
   const Mesh highMesh = grid(o.grid, true);
   writeMeshGlb(high, highMesh);
@@ -111,14 +159,15 @@ void benchBake(const BenchBakeOptions& o) {
   std::printf("bake bench: %zu-triangle high-poly onto a 512-triangle plane, %dx%d, 1 sample a texel, cage offset %g\n",
               highMesh.indices.size() / 3, o.size, o.size, kCageOffset);
 
-  const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
   const std::string ours = (dir / "vkdemo.png").string();
-  const std::string command = quoted(self) + " bake --high " + quoted(high) + " --low " + quoted(low) + " -o " + quoted(ours) +
-                              " --size " + std::to_string(o.size) + " --cage-offset " + std::to_string(kCageOffset);
+  const std::vector<std::string> command = {std::filesystem::read_symlink("/proc/self/exe").string(), "bake", "--high", high,
+                                            "--low", low, "-o", ours, "--size", std::to_string(o.size), "--cage-offset",
+                                            std::to_string(kCageOffset)};
   std::vector<double> times;
   for (int r = 0; r < o.reps; ++r) {
-    std::fflush(stdout); // the child's lines after ours
-    times.push_back(secondsOf(command));
+    const ChildRun run = runChild(command, false);
+    if (!succeeded(run)) throw std::runtime_error("bench bake: vkdemo bake failed (" + howItEnded(run) + ")");
+    times.push_back(run.seconds);
   }
   const MapError e = mapError(ours);
   for (double t : times)
@@ -126,22 +175,25 @@ void benchBake(const BenchBakeOptions& o) {
 
   if (o.blender) {
     const std::string theirs = (dir / "blender.exr").string();
-    const std::string blender = "blender -b --factory-startup --python " + quoted(o.blenderScript) + " -- " + quoted(high) + " " +
-                                quoted(low) + " " + quoted(theirs) + " " + std::to_string(o.size) + " " +
-                                std::to_string(kCageOffset) + " " + std::to_string(2 * kCageOffset) + " >/dev/null 2>&1";
-    const double t = secondsOf(blender);
-    if (t < 0) {
-      std::printf("  Blender comparison skipped: no `blender` on the PATH, or %s failed (it needs apt-get install "
-                  "blender python3-numpy)\n", o.blenderScript.c_str());
-    } else {
-      const MapError b = mapError(theirs);
-      std::printf("  Blender 3.4 Cycles bake (whole process: start, import, bake, save EXR): %.2f s, mean error %.4f deg, "
-                  "p99 %.4f deg\n", t, b.mean, b.p99);
-      for (double ourTime : times) std::printf("  vkdemo / Blender: %.3f of its time\n", ourTime / t);
+    const ChildRun run = runChild({"blender", "-b", "--factory-startup", "--python", o.blenderScript, "--", high, low, theirs,
+                                   std::to_string(o.size), std::to_string(kCageOffset), std::to_string(2 * kCageOffset)},
+                                  true);
+    if (run.startError == ENOENT) {
+      std::printf("  Blender comparison skipped: no `blender` on the PATH (apt-get install blender python3-numpy)\n");
+      return;
     }
+    // A Blender that failed has no time to compare with: the bench fails, with no ratio.
+    if (!succeeded(run))
+      throw std::runtime_error("bench bake: Blender failed (" + howItEnded(run) + ") running " + o.blenderScript +
+                               " (it needs python3-numpy; its output went to /dev/null)");
+    const MapError b = mapError(theirs);
+    if (b.mean < 0)
+      throw std::runtime_error("bench bake: Blender exited 0 but wrote no readable " + theirs + " (running " + o.blenderScript +
+                               ")");
+    std::printf("  Blender 3.4 Cycles bake (whole process: start, import, bake, save EXR): %.2f s, mean error %.4f deg, "
+                "p99 %.4f deg\n", run.seconds, b.mean, b.p99);
+    for (double ourTime : times) std::printf("  vkdemo / Blender: %.3f of its time\n", ourTime / run.seconds);
   }
-  if (o.keep) std::printf("  files kept in %s\n", dir.c_str());
-  else std::filesystem::remove_all(dir);
 }
 
 } // namespace
