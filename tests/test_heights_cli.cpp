@@ -1,6 +1,7 @@
 // `vkdemo heights` end to end through the binary: height PNG → `vkdemo normals` → `vkdemo heights`,
 // the printed relief scale, and every bad input.
 #include "core/test_fields.h"
+#include "crafted_images.h"
 #include "heights_test_util.h"
 
 #include <OpenImageIO/imageio.h>
@@ -141,6 +142,9 @@ TEST(HeightsCli, BadInputFailsCleanly) {
     std::ofstream(dir.path("truncated.png"), std::ios::binary).write(bytes.data(), std::streamsize(bytes.size() / 2));
     std::ofstream(dir.path("garbage.png"), std::ios::binary) << "not an image\n";
   }
+  // A header alone, of an RGB image whose multigrid levels (4/3 of 10100² floats) exceed
+  // lavapipe's texel buffers (2^27 elements): refused once the header is read, naming the file.
+  writeBytes(dir.path("wide.tif"), craftTiff(10100, 10100, 3, 8, false, std::string(64, '\0')));
   const std::vector<std::string> before = dir.entries();
   const std::string out = dir.path("out.png");
   struct Case {
@@ -155,6 +159,9 @@ TEST(HeightsCli, BadInputFailsCleanly) {
       {{"heights", dir.path("photo.png"), "-o", out}, "photo.png: not a normal map"},
       {{"heights", dir.path("nan.exr"), "-o", out}, "nan.exr: value is not a finite number at (7, 5)"},
       {{"heights", dir.path("nan.exr"), "-o", out, "--cpu"}, "nan.exr: value is not a finite number"},
+      {{"heights", dir.path("wide.tif"), "-o", out},
+       dir.path("wide.tif") + ": image of 10100x10100 texels: its multigrid levels exceed the device's texel buffers "
+                              "(134217728 floats); use --cpu"},
       {{"heights", dir.path("flat.png"), "-o", out, "--wrap", "mirror"}, "--wrap"},
       {{"heights", dir.path("flat.png"), "-o", out, "--bits", "12"}, "--bits"},
       {{"heights", dir.path("flat.png"), "-o", out, "--strength", "0"}, "--strength"},

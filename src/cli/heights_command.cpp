@@ -76,7 +76,10 @@ struct GpuReady {
   }
 };
 
-std::runtime_error withCpuHint(const DeviceLimitError& e) { return std::runtime_error(std::string(e.what()) + "; use --cpu"); }
+// The device's limit, said of the input that meets it.
+InputError withCpuHint(const std::string& input, const DeviceLimitError& e) {
+  return InputError(input + ": " + e.what() + "; use --cpu");
+}
 
 } // namespace
 
@@ -114,7 +117,7 @@ HeightsTimes runHeights(const HeightsOptions& o, bool quiet) {
       try {
         return mappedFReady.get();
       } catch (const DeviceLimitError& e) {
-        throw withCpuHint(e);
+        throw withCpuHint(o.input, e);
       }
     };
   const PoissonProblem problem = foldingLibraryStderr(
