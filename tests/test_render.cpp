@@ -1,5 +1,6 @@
 // The renderer on lavapipe: goldens per mode, the approximation ladder against displacement,
 // coverage (no missing pixels, no cracks), validation, and the command line's errors.
+#include "bake_fixture.h"
 #include "core/builtin_scene.h"
 #include "core/environment.h"
 #include "core/image_io.h"
@@ -288,7 +289,10 @@ TEST(RenderCli, ExrOutputIsLinear) {
 }
 
 TEST(RenderCli, BadInputGivesOneLineAndFails) {
-  TempDir dir;
+  TempDir dir, models;
+  // No normal texture: --height auto has nothing to integrate, and says so.
+  const std::string plain = models.path("plain.glb");
+  writeMeshGlb(plain, flatLowPoly());
   struct Case {
     std::vector<std::string> args;
     std::string mentions; // what the line must say: the option, as the user wrote it
@@ -311,6 +315,9 @@ TEST(RenderCli, BadInputGivesOneLineAndFails) {
       {{"--no-tessellation", "--mode", "displacement"}, "displacement needs tessellation shaders"},
       {{"--no-tessellation", "--mode", "compare"}, "displacement needs tessellation shaders"},
       {{"--mode", "pom", "-o", dir.path("missing/x.png")}, "missing/x.png"},
+      {{"--model", plain, "--height", "auto", "--mode", "pom"},
+       "--height auto: " + plain + " has a material without a normal texture, so there are no heights to integrate for "
+       "--mode pom: pass --height FILE"},
   };
   for (Case c : cases) {
     std::vector<std::string>& args = c.args;

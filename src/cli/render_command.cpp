@@ -307,10 +307,16 @@ bool sceneHasRelief(const Scene& scene, const RenderOptions& o) {
 
 void checkReliefAvailable(const std::vector<View>& views, bool relief, const RenderOptions& o) {
   for (const View& v : views)
-    if (needsHeights(v.mode) && !relief)
+    if (needsHeights(v.mode) && !relief) {
+      // --height auto integrates a normal texture: a material without one gives it nothing to work on.
+      if (o.heightFile == "auto")
+        throw std::runtime_error("--height auto: " + o.model + " has a material without a normal texture, so there are no "
+                                 "heights to integrate for --mode " + o.mode + ": pass --height FILE (a height image in "
+                                 "its uv space; the normals are then made from it), or use --mode diffuse");
       throw std::runtime_error("--mode " + o.mode + " needs heights, and " + o.model +
                                " has none: pass --height FILE (a height image in the uv space of its normal texture), "
                                "or use --mode normal or diffuse");
+    }
 }
 
 namespace {
