@@ -381,7 +381,8 @@ TEST(HostileGltf, FuzzFindingsAreRefusedCleanly) {
         } else {
           tinygltf::Model m = readGltfModel(path, uint64_t(64) << 20);
           addTangents(m, TangentMethod::MikkTSpace, true, path, uint64_t(64) << 20);
-          writeGltfModelUncommitted(m, dir.path("model/out/o.glb"));
+          OutputSet outputs; // never published
+          writeGltfModel(m, dir.path("model/out/o.glb"), outputs);
         }
       } catch (const InputError&) {
       } catch (const std::exception& e) {

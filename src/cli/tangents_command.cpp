@@ -36,7 +36,13 @@ void runTangents(const TangentsOptions& o) {
   const auto t1 = Clock::now();
   const GltfTangentReport r = addTangents(model, o.method, o.force, o.input, o.maxBytes);
   const double addMs = msSince(t1);
-  for (const std::string& note : r.notes) std::fprintf(stderr, "vkdemo: warning: %s\n", note.c_str());
+  // A file none of whose primitives can have tangents (no TEXCOORD_0 anywhere, say) is no job done.
+  if (r.primitivesProcessed + r.primitivesKept == 0)
+    throw InputError((r.notes.empty() ? o.input + ": has no triangle primitive"
+                                      : r.notes.front() + (r.notes.size() > 1 ? " (and " + std::to_string(r.notes.size() - 1) +
+                                                                                    " more primitives skipped)" : "")) +
+                     "; no primitive can get tangents, so nothing was written");
+  for (const std::string& note : r.notes) std::fprintf(stderr, "vkdemo: warning: %s, left as it was\n", note.c_str());
   const auto t2 = Clock::now();
   writeGltfModel(model, o.output);
   const double writeMs = msSince(t2), ms = msSince(start);
@@ -62,7 +68,10 @@ Runner addTangentsCommand(CLI::App& app) {
               "written as triangle lists. Images and buffers from other files are embedded in the output.\n"
               "Example: vkdemo tangents scan.glb -o scan_with_tangents.glb");
   cmd->add_option("INPUT", o->input, "glTF 2.0 model (.gltf or .glb)")->required();
-  cmd->add_option("-o,--output", o->output, "Model to write: .glb, or .gltf with NAME.bin beside it (written atomically)")
+  cmd->add_option("-o,--output", o->output,
+                  "Model to write: .glb, or .gltf with NAME.bin beside it (NAME.1.bin, NAME.2.bin ... where that name "
+                  "is taken: the .bin the replaced NAME.gltf used goes once the new one is in place; written atomically, "
+                  "in place too)")
       ->required();
   std::map<std::string, TangentMethod> methods{{"mikktspace", TangentMethod::MikkTSpace}, {"average", TangentMethod::Average}};
   cmd->add_option("--tangents", o->method, "mikktspace (what glTF asks for) or average (the lecture notes' method)")

@@ -3,6 +3,7 @@
 #include "cli/option_checks.h"
 #include "cli/viewer_controls.h"
 #include "core/image_io.h"
+#include "core/output_file.h"
 #include "gpu/frame.h"
 #include "gpu/overlay.h"
 #include "gpu/swapchain.h"
@@ -37,7 +38,7 @@ void addWindowOptions(CLI::App& app, WindowOptions& o) {
 
 void checkWindowOptionsUnused(const WindowOptions& o) {
   if (o.frames || !o.screenshot.empty() || !o.resizeAt.empty() || o.noUi || o.noVsync)
-    throw std::runtime_error("--frames, --screenshot, --resize-at, --no-ui and --no-vsync apply only with --window");
+    throw UsageError("--frames, --screenshot, --resize-at, --no-ui and --no-vsync apply only with --window");
 }
 
 namespace {
@@ -54,7 +55,7 @@ ResizeAt parseResizeAt(const std::vector<std::string>& args) {
   std::smatch m;
   if (!std::regex_match(args[0], frameRe) || !std::regex_match(args[1], m, sizeRe) || std::stoul(m[1]) == 0 ||
       std::stoul(m[2]) == 0)
-    throw std::runtime_error("--resize-at " + args[0] + " " + args[1] + ": expected a frame number and WxH, e.g. 3 400x300");
+    throw UsageError("--resize-at " + args[0] + " " + args[1] + ": expected a frame number and WxH, e.g. 3 400x300");
   r.frame = std::stoi(args[0]);
   r.size = {uint32_t(std::stoul(m[1])), uint32_t(std::stoul(m[2]))};
   return r;
@@ -346,7 +347,7 @@ void writeScreenshot(const Context& ctx, const Screenshot& shot, VkFormat format
     if (bgra) std::swap(rgba[i], rgba[i + 2]);
     rgba[i + 3] = 255; // what the window showed: opaque
   }
-  writeRgba8(shot.path, int(shot.extent.width), int(shot.extent.height), rgba.data());
+  encodeRgba8(shot.path, int(shot.extent.width), int(shot.extent.height), rgba.data())->commit();
   std::printf("wrote %s (%ux%u, the window's image)\n", std::filesystem::absolute(shot.path).string().c_str(),
               shot.extent.width, shot.extent.height);
 }

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <set>
@@ -141,7 +142,7 @@ GltfTangentReport addTangents(tinygltf::Model& model, TangentMethod method, bool
                                " primitive " + std::to_string(pi);
       auto skip = [&](const std::string& why) {
         ++report.primitivesSkipped;
-        report.notes.push_back(file + ": " + what + ": " + why + ", left as it was");
+        report.notes.push_back(file + ": " + what + ": " + why);
       };
       if (p.mode != TINYGLTF_MODE_TRIANGLES && p.mode != TINYGLTF_MODE_TRIANGLE_STRIP && p.mode != TINYGLTF_MODE_TRIANGLE_FAN) {
         ++report.primitivesSkipped; // points and lines: no surface, no frame (not worth a line each)
@@ -406,7 +407,55 @@ void checkGltfOutputPath(const std::string& path) {
   if (!std::filesystem::is_directory(dir, ec)) throw InputError(path + ": folder " + dir.string() + " does not exist");
 }
 
-std::vector<std::unique_ptr<OutputFile>> writeGltfModelUncommitted(tinygltf::Model& model, const std::string& path) {
+namespace {
+
+// NAME.bin, or NAME.N.bin (N = 1, 2 ...): the names this writer gives the buffer of NAME.gltf.
+bool isBinaryNameFor(const std::string& name, const std::string& stem) {
+  if (name == stem + ".bin") return true;
+  const std::string head = stem + ".", tail = ".bin";
+  if (name.size() <= head.size() + tail.size() || name.compare(0, head.size(), head) != 0 ||
+      name.compare(name.size() - tail.size(), tail.size(), tail) != 0)
+    return false;
+  for (size_t i = head.size(); i < name.size() - tail.size(); ++i)
+    if (name[i] < '0' || name[i] > '9') return false;
+  return true;
+}
+
+// The first of NAME.bin, NAME.1.bin, NAME.2.bin ... that is no file in `dir`: a name the .gltf
+// being replaced cannot be using, so the old pair loads until the new .gltf takes its place.
+std::string freshBinaryName(const std::filesystem::path& dir, const std::string& stem) {
+  for (int n = 0;; ++n) {
+    const std::string name = stem + (n ? "." + std::to_string(n) : "") + ".bin";
+    std::error_code ec;
+    if (std::filesystem::symlink_status(dir / name, ec).type() == std::filesystem::file_type::not_found) return name;
+  }
+}
+
+// The buffers that the .gltf now at `path` has beside it under this writer's names: left over
+// once a new .gltf replaces it. None where there is no such file or it holds no JSON (a file
+// that cannot be read leaves its .bin where it is: a stray file, no harm to the new pair).
+std::vector<std::string> binariesOf(const std::filesystem::path& path) {
+  std::vector<std::string> found;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return found;
+  nlohmann::json json;
+  try {
+    std::ifstream in(path, std::ios::binary);
+    json = nlohmann::json::parse(in, nullptr, false);
+  } catch (const std::exception&) { // a read error (libstdc++'s filebuf throws on EIO)
+    return found;
+  }
+  if (!json.is_object() || !json.contains("buffers") || !json["buffers"].is_array()) return found;
+  for (const nlohmann::json& buffer : json["buffers"])
+    if (buffer.is_object() && buffer.contains("uri") && buffer["uri"].is_string() &&
+        isBinaryNameFor(buffer["uri"].get<std::string>(), path.stem().string()))
+      found.push_back((path.parent_path() / buffer["uri"].get<std::string>()).string());
+  return found;
+}
+
+} // namespace
+
+void writeGltfModel(tinygltf::Model& model, const std::string& path, OutputSet& outputs) {
   checkGltfOutputPath(path);
   const std::filesystem::path p(path);
   const std::string ext = p.extension().string();
@@ -418,7 +467,7 @@ std::vector<std::unique_ptr<OutputFile>> writeGltfModelUncommitted(tinygltf::Mod
 
   // tinygltf writes the JSON, from the model with its buffer's bytes moved out (copying tens of
   // megabytes through its stream costs more than the tangents); the bytes go to the file as
-  // they are: a .glb's BIN chunk, or NAME.bin beside a .gltf, named in buffer 0's uri.
+  // they are: a .glb's BIN chunk, or a .bin beside a .gltf, named in buffer 0's uri.
   std::vector<unsigned char> bin;
   if (!model.buffers.empty()) bin.swap(model.buffers[0].data);
   tinygltf::TinyGLTF gltf;
@@ -433,18 +482,24 @@ std::vector<std::unique_ptr<OutputFile>> writeGltfModelUncommitted(tinygltf::Mod
   nlohmann::json json = nlohmann::json::parse(glb.begin() + 20, glb.begin() + 20 + std::ptrdiff_t(jsonLength));
   const std::vector<unsigned char>& data = model.buffers.empty() ? bin : model.buffers[0].data;
   if (!data.empty()) json["buffers"][0]["byteLength"] = data.size();
-  const std::string binName = p.stem().string() + ".bin";
-  std::vector<std::unique_ptr<OutputFile>> files;
   if (ext == ".gltf") {
+    // The new .bin first, under a fresh name, then the .gltf that names it, then the old .bin
+    // removed: at no instant does the .gltf on disk name a .bin it does not fit.
+    const std::string binName = freshBinaryName(dir, p.stem().string());
+    // (Never the new one: a broken .gltf may name a .bin that is not there, whose name it took.)
+    for (const std::string& old : binariesOf(p))
+      if (std::filesystem::path(old).filename() != binName) outputs.removeAfterPublishing(old);
     if (!data.empty()) json["buffers"][0]["uri"] = binName;
     const std::string text = json.dump(2) + "\n";
     if (!data.empty()) {
-      files.push_back(std::make_unique<OutputFile>((dir / binName).string()));
-      writeAll(*files.back(), data.data(), data.size());
+      auto binFile = std::make_unique<OutputFile>((dir / binName).string());
+      writeAll(*binFile, data.data(), data.size());
+      outputs.add(std::move(binFile));
     }
-    files.push_back(std::make_unique<OutputFile>(path));
-    writeAll(*files.back(), text.data(), text.size());
-    return files;
+    auto gltfFile = std::make_unique<OutputFile>(path);
+    writeAll(*gltfFile, text.data(), text.size());
+    outputs.add(std::move(gltfFile));
+    return;
   }
   // The .glb container (glTF §4.4): header, JSON chunk padded with spaces, BIN chunk (the
   // buffer is a multiple of 4 bytes already, pack() saw to it).
@@ -453,21 +508,22 @@ std::vector<std::unique_ptr<OutputFile>> writeGltfModelUncommitted(tinygltf::Mod
   const uint32_t total = uint32_t(12 + 8 + text.size() + (data.empty() ? 0 : 8 + data.size()));
   if (12 + 8 + text.size() + (data.empty() ? 0 : 8 + data.size()) > UINT32_MAX)
     throw InputError(path + ": more than 4 GiB, which a .glb cannot hold (write .gltf)");
-  files.push_back(std::make_unique<OutputFile>(path));
-  OutputFile& out = *files.back();
+  auto out = std::make_unique<OutputFile>(path);
   const uint32_t header[5] = {0x46546C67, 2, total, uint32_t(text.size()), 0x4E4F534A}; // "glTF", version, length; JSON
-  writeAll(out, header, sizeof header);
-  writeAll(out, text.data(), text.size());
+  writeAll(*out, header, sizeof header);
+  writeAll(*out, text.data(), text.size());
   if (!data.empty()) {
     const uint32_t chunk[2] = {uint32_t(data.size()), 0x004E4942}; // "BIN\0"
-    writeAll(out, chunk, sizeof chunk);
-    writeAll(out, data.data(), data.size());
+    writeAll(*out, chunk, sizeof chunk);
+    writeAll(*out, data.data(), data.size());
   }
-  return files;
+  outputs.add(std::move(out));
 }
 
 void writeGltfModel(tinygltf::Model& model, const std::string& path) {
-  for (auto& file : writeGltfModelUncommitted(model, path)) file->commit();
+  OutputSet outputs;
+  writeGltfModel(model, path, outputs);
+  outputs.publish();
 }
 
 } // namespace vkdemo

@@ -1,7 +1,7 @@
 // libFuzzer target: glTF files made by a structure-aware mutator (gltf_mutator.h), each read
 // the ways vkdemo reads glTF: as `vkdemo bake` loads its meshes (loadGltf, which is
 // loadGltfFromMemory with the file's folder as baseDir, then worldMesh) and as `vkdemo tangents`
-// rewrites a file (readGltfModel, addTangents, writeGltfModelUncommitted, never committed).
+// rewrites a file (readGltfModel, addTangents, writeGltfModel into an OutputSet never published).
 // The model lies in a scratch folder with a texture beside it and a secret file in the folder
 // above: reading anything outside the model's folder aborts (open_guard.h), and the secret's
 // text in an output is a finding too. A refused file is an InputError; any other exception
@@ -14,6 +14,7 @@
 #include "core/gltf_loader.h"
 #include "core/gltf_tangents.h"
 #include "core/image_io.h"
+#include "core/output_file.h"
 
 #include <cstdint>
 #include <cstdio>
@@ -69,10 +70,13 @@ void tangentsWriter(const std::string& path, const std::string& output) {
   tinygltf::Model m = vkdemo::readGltfModel(path, kMaxBytes);
   // force: every triangle primitive is rewritten, those with a TANGENT too (more of the writer runs).
   vkdemo::addTangents(m, vkdemo::TangentMethod::MikkTSpace, true, path, kMaxBytes);
-  for (const auto& file : vkdemo::writeGltfModelUncommitted(m, output))
-    if (readFile(file->temporaryPath()).find(kSecretText) != std::string::npos) {
+  // Finished under temporary names in the output folder, never published (the set's end removes them).
+  vkdemo::OutputSet outputs;
+  vkdemo::writeGltfModel(m, output, outputs);
+  for (const auto& file : std::filesystem::directory_iterator(outputFolder))
+    if (readFile(file.path().string()).find(kSecretText) != std::string::npos) {
       std::fprintf(stderr, "\n==%d==ERROR: fuzz_gltf_struct: the secret file's bytes are in %s\n", int(getpid()),
-                   file->path().c_str());
+                   file.path().c_str());
       std::abort();
     }
 }
