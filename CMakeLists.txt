@@ -31,19 +31,17 @@ find_package(glm REQUIRED)
 # which exists only when libopencv-dev happens to be installed.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
-# Intel ISA-L's deflate and zlib's checksums for the PNG encoder (src/core/png_encoder.cpp).
+# Intel ISA-L's deflate and zlib's checksums for the PNG encoder (src/core/io/png_encoder.cpp).
 pkg_check_modules(ISAL REQUIRED IMPORTED_TARGET libisal)
 find_package(ZLIB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(TinyGLTF REQUIRED)
-# JSON for rewriting glTF files (src/core/gltf_tangents.cpp) and comparing them in the tests.
+# JSON for rewriting glTF files (src/core/gltf/gltf_tangents.cpp) and comparing them in the tests.
 find_package(nlohmann_json 3 REQUIRED)
-# Embree 3 casts the bake's rays (src/core/bake.cpp).
+# Embree 3 casts the bake's rays (src/core/bake/bake.cpp).
 find_package(embree 3 REQUIRED)
 find_package(Threads REQUIRED)
-# The window (vkdemo --window): GLFW, and Dear ImGui 1.86 with its GLFW and Vulkan back ends
-# compiled into Debian's static libimgui.a (pkg-config: imgui, which brings stb's include path).
 find_package(glfw3 REQUIRED)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
@@ -51,14 +49,42 @@ find_program(SPIRV_VAL spirv-val)
 
 include(cmake/Shaders.cmake)
 
-# --- pure C++: maths, images, meshes, tangents (no Vulkan) -------------------
-file(GLOB CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
-add_library(vkdemo_core STATIC ${CORE_SOURCES})
-target_include_directories(vkdemo_core PUBLIC src shaders)
-target_link_libraries(vkdemo_core PUBLIC glm::glm PkgConfig::OIIO TBB::tbb Threads::Threads TinyGLTF::TinyGLTF
-                      nlohmann_json::nlohmann_json embree
-  PRIVATE PkgConfig::ISAL ZLIB::ZLIB)
-target_compile_definitions(vkdemo_core PUBLIC GLM_FORCE_RADIANS GLM_FORCE_DEPTH_ZERO_TO_ONE)
+# --- libraries: one per subsystem, each linking only what it uses (docs/architecture.md) ---------
+# Headers are found from src/ ("core/io/image_io.h") and shaders/ (the GLSL/C++ shared headers);
+# which subsystem may include which is checked by tests/check_layers.py.
+add_library(vkdemo_headers INTERFACE)
+target_include_directories(vkdemo_headers INTERFACE src shaders)
+target_compile_definitions(vkdemo_headers INTERFACE GLM_FORCE_RADIANS GLM_FORCE_DEPTH_ZERO_TO_ONE)
+target_link_libraries(vkdemo_headers INTERFACE glm::glm)
+
+# vkdemo_subsystem(NAME FOLDER [PUBLIC deps...] [PRIVATE deps...]): a static library of FOLDER's
+# .cpp files. The subsystems it links PUBLIC are the folders its files may include (with theirs in
+# turn): the layers test (tests/check_layers.py) reads them from VKDEMO_LAYERS.
+function(vkdemo_subsystem name folder)
+  cmake_parse_arguments(ARG "" "" "PUBLIC;PRIVATE" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${folder}/*.cpp)
+  list(FILTER sources EXCLUDE REGEX "/main\\.cpp$")
+  add_library(${name} STATIC ${sources})
+  target_link_libraries(${name} PUBLIC vkdemo_headers ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE})
+  set_property(GLOBAL PROPERTY VKDEMO_FOLDER_${name} ${folder})
+  set(below "")
+  foreach(dep ${ARG_PUBLIC})
+    get_property(dep_folder GLOBAL PROPERTY VKDEMO_FOLDER_${dep})
+    if(dep_folder)
+      list(APPEND below ${dep_folder})
+    endif()
+  endforeach()
+  string(REPLACE ";" "," below "${below}")
+  set_property(GLOBAL APPEND PROPERTY VKDEMO_LAYERS "${folder}:${below}")
+endfunction()
+
+# core: pure C++ (no Vulkan), lowest first.
+vkdemo_subsystem(vkdemo_io core/io PUBLIC PkgConfig::OIIO Threads::Threads PRIVATE PkgConfig::ISAL ZLIB::ZLIB TBB::tbb)
+vkdemo_subsystem(vkdemo_maps core/maps PUBLIC vkdemo_io PRIVATE TBB::tbb)
+vkdemo_subsystem(vkdemo_mesh core/mesh PRIVATE TBB::tbb)
+vkdemo_subsystem(vkdemo_scene core/scene PUBLIC vkdemo_mesh vkdemo_maps)
+vkdemo_subsystem(vkdemo_gltf core/gltf PUBLIC vkdemo_scene TinyGLTF::TinyGLTF PRIVATE nlohmann_json::nlohmann_json TBB::tbb)
+vkdemo_subsystem(vkdemo_bake core/bake PUBLIC vkdemo_gltf PRIVATE embree TBB::tbb)
 
 # --- shaders: name.stage.glsl -> SPIR-V in the build tree, embedded in the binary
 file(GLOB SHADER_SOURCES CONFIGURE_DEPENDS shaders/*.glsl)
@@ -66,17 +92,23 @@ file(GLOB SHADER_SOURCES CONFIGURE_DEPENDS shaders/*.glsl)
 # translates only that kernel's code (lavapipe: ~45 ms a pipeline, not ~100 for the whole file).
 vkdemo_compile_shaders(vkdemo_shaders "${SHADER_SOURCES}" "heights.comp=HEIGHTS_KERNEL=0,1,2,3,4,5,6")
 
-# --- Vulkan code --------------------------------------------------------------
-file(GLOB GPU_SOURCES CONFIGURE_DEPENDS src/gpu/*.cpp)
-add_library(vkdemo_gpu STATIC ${GPU_SOURCES})
-target_link_libraries(vkdemo_gpu PUBLIC vkdemo_core vkdemo_shaders Vulkan::Vulkan glfw PkgConfig::IMGUI)
+# gpu: the device and its objects; the compute passes; the renderer; the window's swapchain and overlay.
+vkdemo_subsystem(vkdemo_gpu gpu PUBLIC vkdemo_io vkdemo_shaders Vulkan::Vulkan)
+vkdemo_subsystem(vkdemo_passes gpu/passes PUBLIC vkdemo_gpu vkdemo_maps vkdemo_scene)
+vkdemo_subsystem(vkdemo_render gpu/render PUBLIC vkdemo_passes)
+# The window (vkdemo --window): GLFW, and Dear ImGui 1.86 with its GLFW and Vulkan back ends
+# compiled into Debian's static libimgui.a (pkg-config: imgui, which brings stb's include path).
+vkdemo_subsystem(vkdemo_window gpu/window PUBLIC vkdemo_gpu glfw PkgConfig::IMGUI)
 
-# --- the command line -----------------------------------------------------------
-file(GLOB CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
-add_executable(vkdemo ${CLI_SOURCES})
-target_link_libraries(vkdemo PRIVATE vkdemo_gpu CLI11::CLI11)
+# cli: the commands (a library the tests link), the benchmarks, the window's command; main.cpp.
+vkdemo_subsystem(vkdemo_cli cli PUBLIC vkdemo_render vkdemo_bake CLI11::CLI11)
+vkdemo_subsystem(vkdemo_cli_bench cli/bench PUBLIC vkdemo_cli)
 # `bench bake` runs Blender on the source tree's bench/blender_bake.py.
-target_compile_definitions(vkdemo PRIVATE VKDEMO_BENCH_DIR="${CMAKE_SOURCE_DIR}/bench")
+target_compile_definitions(vkdemo_cli_bench PRIVATE VKDEMO_BENCH_DIR="${CMAKE_SOURCE_DIR}/bench")
+vkdemo_subsystem(vkdemo_cli_window cli/window PUBLIC vkdemo_cli vkdemo_window)
+add_executable(vkdemo src/cli/main.cpp)
+set_property(GLOBAL APPEND PROPERTY VKDEMO_LAYERS "main:cli,cli/bench,cli/window")
+target_link_libraries(vkdemo PRIVATE vkdemo_cli vkdemo_cli_bench vkdemo_cli_window)
 set_target_properties(vkdemo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # --- tests ----------------------------------------------------------------------

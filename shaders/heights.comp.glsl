@@ -1,5 +1,5 @@
 #version 460
-// Multigrid Poisson solver of `vkdemo heights`: the three steps of src/core/heights.cpp's
+// Multigrid Poisson solver of `vkdemo heights`: the three steps of src/core/maps/heights.cpp's
 // reference (which the tests compare against), one kernel per module (HEIGHTS_KERNEL, heights.h).
 // Every level of u, scratch and f lives in one r32f texel buffer each, at its offset.
 #extension GL_GOOGLE_include_directive : require
@@ -102,7 +102,7 @@ vec2 coupling(bool scratch, int offset, int w, int h, Axis ax, Axis ay, int x, i
 }
 
 // (L u)_a = Σ_b c_ab (u_a − u_b) from u, differences first, in the reference's order (laplacian()
-// in core/heights.cpp says why: the other form's rounding is 10⁻⁴ of the relief at 4096²).
+// in core/maps/heights.cpp says why: the other form's rounding is 10⁻⁴ of the relief at 4096²).
 float laplacian(int offset, int w, int h, Axis ax, Axis ay, int x, int y) {
   ivec4 n = neighbours(x, y, w, h);
   const float here = source1(offset + y * w + x);
@@ -439,7 +439,7 @@ void prolong4(int k, int row0, int fo, int fw, int fh, int co, int cw, Axis fax,
 // Lagrange weights of nodes −1, 0, 1, 2 at 1/4: the cubic between equal cells.
 const vec4 kQuarter = vec4(-0.0546875, 0.8203125, 0.2734375, -0.0390625);
 
-// interpolationTaps of core/heights.cpp (which says why cubic): the taps of fine cell i on one
+// interpolationTaps of core/maps/heights.cpp (which says why cubic): the taps of fine cell i on one
 // axis, their count returned.
 int interpolationTaps(Axis fine, Axis coarse, int i, out ivec4 index, out vec4 weight) {
   index = ivec4(0);

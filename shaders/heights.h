@@ -1,5 +1,5 @@
 // Shared by C++ and GLSL: the multigrid Poisson solver of `vkdemo heights` (heights.comp.glsl,
-// src/gpu/heights_pass.h; the CPU reference is src/core/heights.cpp).
+// src/gpu/passes/heights_pass.h; the CPU reference is src/core/maps/heights.cpp).
 #ifndef VKDEMO_HEIGHTS_H
 #define VKDEMO_HEIGHTS_H
 

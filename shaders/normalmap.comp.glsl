@@ -1,6 +1,6 @@
 #version 460
 // Tangent-space normal map from a height field (SPEC.md §1–§2).
-// Same arithmetic as vkdemo::normalMapCpu (src/core/heightfield.cpp), which the tests compare against.
+// Same arithmetic as vkdemo::normalMapCpu (src/core/maps/heightfield.cpp), which the tests compare against.
 //
 // Each invocation does NORMALMAP_COLUMNS = 4 adjacent columns of NORMALMAP_ROWS rows, as vec4s:
 // on lavapipe (llvmpipe) time goes almost entirely to memory operations, so the kernel does as

@@ -2,13 +2,16 @@ find_package(GTest REQUIRED)
 find_package(TinyGLTF REQUIRED) # tests build and inspect glTF files with it
 include(GoogleTest)
 
+# Two executables: the headless tests, which link no window library, and the window's (the
+# camera controls and key map in process, the window itself as the program under Xvfb).
+set(WINDOW_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_window.cpp)
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(REMOVE_ITEM TEST_SOURCES ${WINDOW_TEST_SOURCES})
 add_executable(vkdemo_tests ${TEST_SOURCES})
-# The one numeric-option rule is tested in process, without a command line around it.
-target_sources(vkdemo_tests PRIVATE ${CMAKE_SOURCE_DIR}/src/cli/option_checks.cpp)
-# So are the window's camera controls and key map (the window itself runs as the program, under Xvfb).
-target_sources(vkdemo_tests PRIVATE ${CMAKE_SOURCE_DIR}/src/cli/viewer_controls.cpp)
-target_link_libraries(vkdemo_tests PRIVATE vkdemo_gpu CLI11::CLI11 TinyGLTF::TinyGLTF ZLIB::ZLIB GTest::gtest GTest::gtest_main)
+target_link_libraries(vkdemo_tests PRIVATE vkdemo_cli TinyGLTF::TinyGLTF ZLIB::ZLIB GTest::gtest GTest::gtest_main)
+add_executable(vkdemo_window_tests ${WINDOW_TEST_SOURCES})
+target_link_libraries(vkdemo_window_tests PRIVATE vkdemo_cli_window GTest::gtest GTest::gtest_main)
+set(TEST_EXECUTABLES vkdemo_tests vkdemo_window_tests)
 # Preloaded into vkdemo by the fault tests: failures no file system gives on demand.
 add_library(vkdemo_fault_shim SHARED shim/fault_shim.cpp)
 target_link_libraries(vkdemo_fault_shim PRIVATE ${CMAKE_DL_LIBS})
@@ -27,14 +30,16 @@ elseif(NOT EXISTS ${CMAKE_SOURCE_DIR}/tools/node_modules/gltf-validator/package.
   message(WARNING "tools/node_modules/gltf-validator is missing: the tests that run the glTF-Validator will fail "
                   "(run scripts/install-deps.sh, or npm ci in tools/)")
 endif()
-target_compile_definitions(vkdemo_tests PRIVATE
-  VKDEMO_NODE="${NODE_EXECUTABLE}"
-  VKDEMO_GLTF_VALIDATOR="${CMAKE_SOURCE_DIR}/tools/validate-gltf.js"
-  VKDEMO_BINARY="$<TARGET_FILE:vkdemo>"
-  VKDEMO_FAULT_SHIM="$<TARGET_FILE:vkdemo_fault_shim>"
-  VKDEMO_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-  VKDEMO_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
-add_dependencies(vkdemo_tests vkdemo vkdemo_fault_shim)
+foreach(exe ${TEST_EXECUTABLES})
+  target_compile_definitions(${exe} PRIVATE
+    VKDEMO_NODE="${NODE_EXECUTABLE}"
+    VKDEMO_GLTF_VALIDATOR="${CMAKE_SOURCE_DIR}/tools/validate-gltf.js"
+    VKDEMO_BINARY="$<TARGET_FILE:vkdemo>"
+    VKDEMO_FAULT_SHIM="$<TARGET_FILE:vkdemo_fault_shim>"
+    VKDEMO_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    VKDEMO_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  add_dependencies(${exe} vkdemo vkdemo_fault_shim)
+endforeach()
 
 # Every test runs on lavapipe's CPU device with validation on (tests call the program or the
 # library with validation enabled; see tests/test_util.h). XDG_RUNTIME_DIR keeps the loader quiet.
@@ -54,13 +59,14 @@ endif()
 set(TEST_ENV "VK_ICD_FILENAMES=${LAVAPIPE_ICD};XDG_RUNTIME_DIR=/tmp;VKDEMO_VALIDATE=1;VKDEMO_PIPELINE_CACHE=${CMAKE_BINARY_DIR}/pipeline-cache")
 if(VKDEMO_SANITIZE)
   # One ctest test per GoogleTest test: .ci/run's sanitizer stage leaves out single heavy tests by name.
-  gtest_discover_tests(vkdemo_tests
-    PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600
-    DISCOVERY_TIMEOUT 60)
+  foreach(exe ${TEST_EXECUTABLES})
+    gtest_discover_tests(${exe}
+      PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600
+      DISCOVERY_TIMEOUT 60)
+  endforeach()
 else()
   # One ctest test per suite, in one process (tests/add_suite_tests.cmake says why). A single test:
   # build/tests/vkdemo_tests --gtest_filter=Suite.Name, with the environment above.
-  set(SUITE_TESTS_FILE ${CMAKE_CURRENT_BINARY_DIR}/vkdemo_suite_tests.cmake)
   # The fast tier (`ctest -L fast`, docs/testing.md): the suites that check each subsystem in a
   # few seconds each, for the edit-test loop; the whole suite stays what CI runs.
   set(FAST_SUITES
@@ -73,18 +79,30 @@ else()
     LightingTest SpecularAaTest                                          # gpu and rendering
     OptionRule ViewerControls Swapchain WindowCli)                       # command line and window
   string(REPLACE ";" "," FAST_SUITES_ARG "${FAST_SUITES}")
-  add_custom_command(TARGET vkdemo_tests POST_BUILD
-    COMMAND ${CMAKE_COMMAND} -D TEST_EXECUTABLE=$<TARGET_FILE:vkdemo_tests> -D OUTPUT=${SUITE_TESTS_FILE}
-            -D WORKING_DIRECTORY=${CMAKE_CURRENT_BINARY_DIR} "-DTEST_ENV=${TEST_ENV}" -D TIMEOUT=1800
-            -D FAST_SUITES=${FAST_SUITES_ARG}
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/add_suite_tests.cmake
-    VERBATIM)
-  # Before the first build there is no list: ctest then shows one failing test saying so.
-  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/vkdemo_suite_tests_include.cmake
-       "if(EXISTS \"${SUITE_TESTS_FILE}\")\n  include(\"${SUITE_TESTS_FILE}\")\n"
-       "else()\n  add_test(vkdemo_tests_NOT_BUILT vkdemo_tests_NOT_BUILT)\nendif()\n")
-  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/vkdemo_suite_tests_include.cmake)
+  foreach(exe ${TEST_EXECUTABLES})
+    set(SUITE_TESTS_FILE ${CMAKE_CURRENT_BINARY_DIR}/${exe}_suites.cmake)
+    add_custom_command(TARGET ${exe} POST_BUILD
+      COMMAND ${CMAKE_COMMAND} -D TEST_EXECUTABLE=$<TARGET_FILE:${exe}> -D OUTPUT=${SUITE_TESTS_FILE}
+              -D WORKING_DIRECTORY=${CMAKE_CURRENT_BINARY_DIR} "-DTEST_ENV=${TEST_ENV}" -D TIMEOUT=1800
+              -D FAST_SUITES=${FAST_SUITES_ARG}
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/add_suite_tests.cmake
+      VERBATIM)
+    # Before the first build there is no list: ctest then shows one failing test saying so.
+    file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/${exe}_suites_include.cmake
+         "if(EXISTS \"${SUITE_TESTS_FILE}\")\n  include(\"${SUITE_TESTS_FILE}\")\n"
+         "else()\n  add_test(${exe}_NOT_BUILT ${exe}_NOT_BUILT)\nendif()\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/${exe}_suites_include.cmake)
+  endforeach()
 endif()
+
+# Every include in src/ points down the subsystems' link lines (tests/check_layers.py).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+get_property(layers GLOBAL PROPERTY VKDEMO_LAYERS)
+string(REPLACE ";" "\n" layers "${layers}")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/layers.txt "${layers}\n")
+add_test(NAME layers COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py
+         ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/layers.txt)
+set_tests_properties(layers PROPERTIES LABELS fast)
 
 # spirv-val on every module the build produced.
 get_property(spv_files GLOBAL PROPERTY VKDEMO_SPV_FILES)

@@ -1,6 +1,6 @@
 // Meshes for the bake tests, made here from analytic surfaces, and a .glb writer for them.
 #pragma once
-#include "core/mesh.h"
+#include "core/mesh/mesh.h"
 
 #include <functional>
 #include <string>

@@ -1,6 +1,6 @@
 #include "gltf_fixture.h"
 
-#include "core/gltf_loader.h"
+#include "core/gltf/gltf_loader.h"
 
 namespace vkdemo::test {
 

@@ -1,11 +1,11 @@
-// Test fixtures read through the program's own glTF loader (core/gltf_loader.h): one Mesh per
+// Test fixtures read through the program's own glTF loader (core/gltf/gltf_loader.h): one Mesh per
 // triangle primitive, with what the file itself gave.
 #pragma once
 
 #include <string>
 #include <vector>
 
-#include "core/mesh.h"
+#include "core/mesh/mesh.h"
 
 namespace vkdemo::test {
 

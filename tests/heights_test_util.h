@@ -1,7 +1,7 @@
 // Helpers shared by the heights tests (test_heights_cpu.cpp, _gpu.cpp, _cli.cpp).
 #pragma once
-#include "core/heights.h"
-#include "core/test_fields.h"
+#include "core/maps/heights.h"
+#include "core/maps/test_fields.h"
 #include "test_util.h"
 
 #include <cmath>

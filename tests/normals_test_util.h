@@ -1,7 +1,7 @@
 // Helpers shared by the normal-map tests (test_normals_cpu.cpp, _gpu.cpp, _cli.cpp).
 #pragma once
-#include "core/heightfield.h"
-#include "core/test_fields.h"
+#include "core/maps/heightfield.h"
+#include "core/maps/test_fields.h"
 #include "test_util.h"
 
 #include <cstdio>

@@ -2,8 +2,8 @@
 // two-triangle low-poly, and a smooth sphere over a faceted one. In process for the numbers, then
 // through the binary: files, the renderer showing the bake, and bad input.
 #include "bake_fixture.h"
-#include "core/bake.h"
-#include "core/gltf_loader.h"
+#include "core/bake/bake.h"
+#include "core/gltf/gltf_loader.h"
 #include "process_util.h"
 #include "test_util.h"
 

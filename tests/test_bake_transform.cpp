@@ -15,7 +15,7 @@
 #include <cstdio>
 #include <optional>
 
-#include "core/gltf_loader.h"
+#include "core/gltf/gltf_loader.h"
 #include "test_util.h"
 
 using namespace vkdemo;

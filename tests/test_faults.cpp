@@ -206,7 +206,7 @@ TEST(HostileImages, ReaderExceptionsAreReportedAsDamagedFiles) {
     expectOneLineFailure(r, "damaged.gif: damaged or unreadable image (its reader failed: ", "damaged.gif");
     EXPECT_FALSE(std::filesystem::exists(dir.path("out.png"))) << command;
   }
-  // The same file as a render's environment map (read by core/environment.cpp).
+  // The same file as a render's environment map (read by core/scene/environment.cpp).
   FaultRun r = runVkdemoWith({"--environment", dir.path("damaged.gif"), "-o", dir.path("out.png")}, {.timeoutSeconds = 60});
   expectOneLineFailure(r, "damaged.gif: damaged or unreadable image (its reader failed: ", "--environment damaged.gif");
   EXPECT_FALSE(std::filesystem::exists(dir.path("out.png")));

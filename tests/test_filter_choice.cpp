@@ -1,9 +1,9 @@
-// `--filter auto` (core/filter_choice.h): the matrix of fields × strengths × input depths,
+// `--filter auto` (core/maps/filter_choice.h): the matrix of fields × strengths × input depths,
 // every filter measured against the analytic normals; the automatic choice must be within 10% of
 // the best fixed filter in every cell.
-#include "core/filter_choice.h"
-#include "core/heightfield.h"
-#include "core/test_fields.h"
+#include "core/maps/filter_choice.h"
+#include "core/maps/heightfield.h"
+#include "core/maps/test_fields.h"
 #include "normals_test_util.h"
 
 #include <glm/gtc/packing.hpp>

@@ -1,11 +1,11 @@
 // glTF models: the loader against files the tests write (exact expectations) and broken ones,
 // and the renderer against Khronos' tangent test models, whose normal-mapped cells must match the
 // real geometry beside them.
-#include "core/environment.h"
-#include "core/gltf_loader.h"
-#include "core/image_io.h"
-#include "core/output_file.h"
-#include "gpu/frame.h"
+#include "core/scene/environment.h"
+#include "core/gltf/gltf_loader.h"
+#include "core/maps/height_image.h"
+#include "core/io/output_file.h"
+#include "gpu/render/frame.h"
 #include "gltf_test_util.h"
 #include "test_util.h"
 

@@ -1,6 +1,6 @@
 // `vkdemo heights` end to end through the binary: height PNG → `vkdemo normals` → `vkdemo heights`,
 // the printed relief scale, and every bad input.
-#include "core/test_fields.h"
+#include "core/maps/test_fields.h"
 #include "crafted_images.h"
 #include "heights_test_util.h"
 

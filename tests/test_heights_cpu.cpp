@@ -1,9 +1,9 @@
-// The CPU reference of `vkdemo heights` (core/heights.h): least-squares integration against
+// The CPU reference of `vkdemo heights` (core/maps/heights.h): least-squares integration against
 // analytic height fields.
-#include "core/filter_choice.h"
-#include "core/heights.h"
-#include "core/image_io.h"
-#include "core/normalmap_io.h"
+#include "core/maps/filter_choice.h"
+#include "core/maps/heights.h"
+#include "core/io/image_io.h"
+#include "core/maps/normalmap_io.h"
 #include "heights_test_util.h"
 #include "normals_test_util.h"
 
@@ -121,7 +121,7 @@ TEST(HeightsCpu, HeightFileSamplesRoundToTheNearestStep) {
 // Waves as long as the image: the heights are hundreds of times their Laplacian, so a residual
 // taken as Σ c·u_a − Σ c·u_b loses its digits to cancellation, and the coarse levels solve for
 // that noise (5–6·10⁻⁶ of the range here, 10⁻⁴ at 4096²). Differences first (laplacian() in
-// core/heights.cpp) keep it at 10⁻⁶.
+// core/maps/heights.cpp) keep it at 10⁻⁶.
 TEST(HeightsCpu, LongWavesKeepFloatPrecision) {
   SineField sine = makeSineField(1024, 1024, 1024.0, 8.0, 25.0);
   auto u = integrateHeightsCpu(analyticGradients(sine), Wrap::Repeat);

@@ -1,6 +1,6 @@
 // The multigrid compute pass (heights.comp.glsl) against the CPU reference and analytic fields.
-#include "core/heights.h"
-#include "gpu/heights_pass.h"
+#include "core/maps/heights.h"
+#include "gpu/passes/heights_pass.h"
 #include "heights_test_util.h"
 
 using namespace vkdemo;

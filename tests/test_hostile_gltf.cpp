@@ -3,10 +3,10 @@
 // what a count declared, refused with one line by the loader and by every command that reads
 // models (render, tangents, bake), no output left. The files are written here with nlohmann's
 // JSON, independently of vkdemo's own glTF writer.
-#include "core/gltf_loader.h"
-#include "core/gltf_tangents.h"
-#include "core/output_file.h"
-#include "core/image_io.h"
+#include "core/gltf/gltf_loader.h"
+#include "core/gltf/gltf_tangents.h"
+#include "core/io/output_file.h"
+#include "core/io/image_io.h"
 #include "process_util.h"
 #include "gltf_test_util.h"
 #include "test_util.h"

@@ -1,7 +1,7 @@
 // The edges between the layers (issue 10, item 7): the modes in one list, tied to the shaders'
 // numbers; gpu/ errors in gpu/'s own terms, the command line adding its option names.
 #include "cli/option_checks.h"
-#include "gpu/frame.h"
+#include "gpu/render/frame.h"
 #include "gpu/offscreen.h"
 #include "test_util.h"
 

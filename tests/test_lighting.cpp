@@ -1,9 +1,9 @@
 // Direct light against the glTF 2.0 BRDF (Appendix B) written out again here, per pixel, on
 // the flat slab: what the shader adds or takes away from the BRDF shows.
-#include "core/builtin_scene.h"
-#include "core/environment.h"
-#include "core/view.h"
-#include "gpu/frame.h"
+#include "core/scene/builtin_scene.h"
+#include "core/scene/environment.h"
+#include "core/scene/view.h"
+#include "gpu/render/frame.h"
 #include "test_util.h"
 
 #include <glm/gtc/constants.hpp>

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "core/material.h"
+#include "core/maps/material.h"
 
 using namespace vkdemo;
 

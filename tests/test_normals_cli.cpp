@@ -1,6 +1,6 @@
 // `vkdemo normals` end to end through the binary: files in, files out, errors.
-#include "core/heightfield.h"
-#include "core/test_fields.h"
+#include "core/maps/heightfield.h"
+#include "core/maps/test_fields.h"
 #include "normals_test_util.h"
 
 #include <OpenImageIO/imageio.h>

@@ -1,6 +1,6 @@
 // The CPU reference of the normal-map arithmetic (SPEC.md §1–§2) against analytic normals.
-#include "core/heightfield.h"
-#include "core/test_fields.h"
+#include "core/maps/heightfield.h"
+#include "core/maps/test_fields.h"
 #include "normals_test_util.h"
 
 #include <cstdio>

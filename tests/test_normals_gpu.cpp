@@ -1,7 +1,7 @@
 // The compute pass (normalmap.comp.glsl) against analytic normals and against the CPU reference.
-#include "core/heightfield.h"
-#include "core/test_fields.h"
-#include "gpu/normalmap_pass.h"
+#include "core/maps/heightfield.h"
+#include "core/maps/test_fields.h"
+#include "gpu/passes/normalmap_pass.h"
 #include "shared.h"
 #include "normals_test_util.h"
 

@@ -1,8 +1,8 @@
 // The pieces behind the fault tests, in process: temporary names, the checked output file, sets
 // of outputs published together, the one numeric-option rule, the declared-size limits of the reader.
 #include "cli/option_checks.h"
-#include "core/image_io.h"
-#include "core/output_file.h"
+#include "core/maps/height_image.h"
+#include "core/io/output_file.h"
 #include "crafted_images.h"
 #include "process_util.h"
 #include "test_util.h"

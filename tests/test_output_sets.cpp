@@ -3,7 +3,7 @@
 // failure at the second output, a folder in the way of a later one, and SIGTERM between two
 // renames (the fault shim's VKDEMO_SHIM_SIGTERM_AT_RENAME). A .gltf on disk always loads.
 #include "bake_fixture.h"
-#include "core/gltf_loader.h"
+#include "core/gltf/gltf_loader.h"
 #include "crafted_images.h"
 #include "process_util.h"
 #include "test_util.h"

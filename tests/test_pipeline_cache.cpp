@@ -1,7 +1,7 @@
 // The pipeline cache on disk (src/gpu/pipeline_cache.h): where it lives, what is accepted from a
 // file, that a damaged or foreign file is replaced, and that writing it never fails a run.
-#include "core/image_io.h"
-#include "gpu/normalmap_pass.h"
+#include "core/io/image_io.h"
+#include "gpu/passes/normalmap_pass.h"
 #include "gpu/pipeline_cache.h"
 #include "test_util.h"
 
@@ -212,7 +212,7 @@ TEST(PipelineCacheGpu, ContextsReplaceADamagedCacheAndNeverFailOnIt) {
     EXPECT_NE(normalMapPipeline(ctx, pass, GradientFilter::Sobel, Wrap::Repeat, Encoding::Unorm8, true), VK_NULL_HANDLE);
     destroyNormalMapPass(ctx, pass);
     if (props) *props = ctx.properties;
-    const std::string file = ctx.pipelineCacheFile;
+    const std::string file = ctx.pipelineCache.file;
     destroyContext(ctx);
     EXPECT_EQ(ctx.validationErrors.load(), 0);
     return file;

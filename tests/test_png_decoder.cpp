@@ -1,8 +1,8 @@
 // vkdemo's PNG decoder against OpenImageIO (libpng) as the reference, on files written by libpng
 // itself (its adaptive filtering uses all five filter types) and by vkdemo's encoder; the PNGs
 // it must leave to OpenImageIO; and damaged image data.
-#include "core/image_io.h"
-#include "core/png_decoder.h"
+#include "core/maps/height_image.h"
+#include "core/io/png_decoder.h"
 #include "process_util.h"
 #include "test_util.h"
 

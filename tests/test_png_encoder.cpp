@@ -1,9 +1,9 @@
 // vkdemo's PNG encoder against two readers: libpng (through OpenImageIO) and a plain zlib
 // inflate of the IDAT stream with the chunk CRCs and the stream's Adler-32 checked here, in
 // every colour type, both depths, and band splits from one row per band to the default.
-#include "core/image_io.h"
-#include "core/output_file.h"
-#include "core/png_encoder.h"
+#include "core/io/image_io.h"
+#include "core/io/output_file.h"
+#include "core/io/png_encoder.h"
 #include "process_util.h"
 #include "test_util.h"
 

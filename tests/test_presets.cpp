@@ -1,9 +1,9 @@
 // The built-in scene's defaults teach and `--preset grazing` shows each technique's failure
 // (docs/techniques.md, "The default view" and "Where each technique fails"), measured on the renders
 // themselves; explicit options override a preset's parts.
-#include "core/builtin_scene.h"
-#include "core/environment.h"
-#include "gpu/technique_report.h"
+#include "core/scene/builtin_scene.h"
+#include "core/scene/environment.h"
+#include "gpu/render/technique_report.h"
 #include "test_util.h"
 
 #include <OpenImageIO/imagebuf.h>

@@ -1,11 +1,11 @@
 // The renderer on lavapipe: goldens per mode, the approximation ladder against displacement,
 // coverage (no missing pixels, no cracks), validation, and the command line's errors.
 #include "bake_fixture.h"
-#include "core/builtin_scene.h"
-#include "core/environment.h"
-#include "core/image_io.h"
-#include "core/output_file.h"
-#include "gpu/frame.h"
+#include "core/scene/builtin_scene.h"
+#include "core/scene/environment.h"
+#include "core/io/image_io.h"
+#include "core/io/output_file.h"
+#include "gpu/render/frame.h"
 #include "test_util.h"
 
 #include <OpenImageIO/imagebuf.h>

@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <numbers>
 
-#include "core/shapes.h"
+#include "core/mesh/shapes.h"
 
 using namespace vkdemo;
 

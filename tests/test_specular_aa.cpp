@@ -1,10 +1,10 @@
 // Normal maps under minification: the normal-map mip chain (renormalised directions, the mean
 // normal's length in alpha; mips.comp) and the specular anti-aliasing that reads it (Toksvig,
 // pbr.glsl), against a supersampled reference of a far view.
-#include "core/builtin_scene.h"
-#include "core/environment.h"
-#include "gpu/frame.h"
-#include "gpu/mips.h"
+#include "core/scene/builtin_scene.h"
+#include "core/scene/environment.h"
+#include "gpu/render/frame.h"
+#include "gpu/passes/mips.h"
 #include "test_util.h"
 
 #include <array>

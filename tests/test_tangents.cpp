@@ -11,7 +11,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "core/tangents.h"
+#include "core/mesh/tangents.h"
 
 using namespace vkdemo;
 

@@ -14,8 +14,8 @@
 #include <map>
 
 #include "bake_fixture.h"
-#include "core/gltf_access.h"
-#include "core/gltf_loader.h"
+#include "core/gltf/gltf_access.h"
+#include "core/gltf/gltf_loader.h"
 #include "test_util.h"
 
 using namespace vkdemo;

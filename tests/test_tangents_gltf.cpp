@@ -12,7 +12,7 @@
 #include <random>
 #include <string>
 
-#include "core/tangents.h"
+#include "core/mesh/tangents.h"
 #include "gltf_fixture.h"
 #include "test_util.h"
 

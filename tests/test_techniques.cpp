@@ -1,10 +1,10 @@
 // What each technique gets right (docs/techniques.md, "What each technique fixes"): the per-technique
 // table's ordering where the theory says it must hold, and the shading frame against a CPU
 // reference on a plain and on a mirrored (w = −1) surface.
-#include "core/builtin_scene.h"
-#include "core/environment.h"
-#include "core/tangents.h"
-#include "gpu/technique_report.h"
+#include "core/scene/builtin_scene.h"
+#include "core/scene/environment.h"
+#include "core/mesh/tangents.h"
+#include "gpu/render/technique_report.h"
 #include "test_util.h"
 
 #include <map>

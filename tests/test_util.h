@@ -1,7 +1,7 @@
 // Helpers shared by the tests: a validated GPU context, running the vkdemo binary, temporary
 // folders and angular-error statistics.
 #pragma once
-#include "core/heightfield.h"
+#include "core/maps/heightfield.h"
 #include "gpu/context.h"
 
 #include <glm/glm.hpp>

@@ -1,11 +1,11 @@
 // vkdemo --window on a virtual X server (Xvfb) and lavapipe: scripted runs with validation
 // (synchronisation validation and the swapchain included), screenshots against the offscreen
 // render of the same view, a resize, and the case with no display.
-#include "cli/viewer_controls.h"
-#include "core/builtin_scene.h"
-#include "core/environment.h"
-#include "gpu/frame.h"
-#include "gpu/swapchain.h"
+#include "cli/window/viewer_controls.h"
+#include "core/scene/builtin_scene.h"
+#include "core/scene/environment.h"
+#include "gpu/render/frame.h"
+#include "gpu/window/swapchain.h"
 #include "test_util.h"
 
 #include <OpenImageIO/imagebuf.h>

@@ -2,10 +2,10 @@
 
 #include "cli/commands.h"
 #include "cli/option_checks.h"
-#include "core/baked_gltf.h"
-#include "core/gltf_loader.h"
-#include "core/image_io.h"
-#include "core/output_file.h"
+#include "core/bake/baked_gltf.h"
+#include "core/gltf/gltf_loader.h"
+#include "core/io/image_io.h"
+#include "core/io/output_file.h"
 
 #include <chrono>
 #include <cmath>

@@ -1,8 +1,8 @@
 // `vkdemo bake`: options and the job, shared by the command and its benchmark.
 #pragma once
-#include "core/heightfield.h"
-#include "core/bake.h"
-#include "core/tangents.h"
+#include "core/maps/heightfield.h"
+#include "core/bake/bake.h"
+#include "core/mesh/tangents.h"
 
 #include <cstdint>
 #include <optional>

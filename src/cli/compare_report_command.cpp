@@ -1,11 +1,11 @@
 // `vkdemo compare-report`: the per-technique table of docs/techniques.md. Each mode is measured on what
 // it claims (shading normal, texture position, silhouette) against displacement at level 64,
-// at two relief depths and two views (gpu/technique_report.h).
+// at two relief depths and two views (gpu/render/technique_report.h).
 #include "cli/commands.h"
 #include "cli/option_checks.h"
 #include "cli/render_command.h"
-#include "core/scope_exit.h"
-#include "gpu/technique_report.h"
+#include "core/io/scope_exit.h"
+#include "gpu/render/technique_report.h"
 
 #include <cstdio>
 #include <cstdlib>

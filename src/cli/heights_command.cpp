@@ -3,11 +3,11 @@
 #include "cli/commands.h"
 #include "cli/normals_command.h"
 #include "cli/option_checks.h"
-#include "core/heights.h"
-#include "core/image_io.h"
-#include "core/normalmap_io.h"
-#include "core/scope_exit.h"
-#include "gpu/heights_pass.h"
+#include "core/maps/heights.h"
+#include "core/io/image_io.h"
+#include "core/maps/normalmap_io.h"
+#include "core/io/scope_exit.h"
+#include "gpu/passes/heights_pass.h"
 
 #include <chrono>
 #include <cmath>

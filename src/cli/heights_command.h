@@ -1,7 +1,7 @@
 // `vkdemo heights`: a normal map back to the height field it implies (least squares).
 #pragma once
-#include "core/heightfield.h"
-#include "core/image_io.h"
+#include "core/maps/heightfield.h"
+#include "core/io/image_io.h"
 #include "cli/session.h"
 
 #include <optional>

@@ -1,9 +1,10 @@
 // vkdemo: surface detail without geometry — normal maps, bump, parallax, displacement.
+#include "cli/bench/bench_commands.h"
 #include "cli/commands.h"
 #include "cli/render_command.h"
-#include "cli/window_command.h"
-#include "core/image_io.h"
-#include "core/output_file.h"
+#include "cli/window/window_command.h"
+#include "core/io/image_io.h"
+#include "core/io/output_file.h"
 
 #include <cstdio>
 #include <exception>

@@ -2,9 +2,9 @@
 // field the renderer uses can be inspected, or fed to `vkdemo normals`.
 #include "cli/commands.h"
 #include "cli/option_checks.h"
-#include "core/image_io.h"
-#include "core/material.h"
-#include "core/output_file.h"
+#include "core/io/image_io.h"
+#include "core/maps/material.h"
+#include "core/io/output_file.h"
 
 #include <algorithm>
 #include <cstdio>

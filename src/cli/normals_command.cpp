@@ -2,8 +2,8 @@
 
 #include "cli/commands.h"
 #include "cli/option_checks.h"
-#include "core/filter_choice.h"
-#include "gpu/normalmap_pass.h"
+#include "core/maps/filter_choice.h"
+#include "gpu/passes/normalmap_pass.h"
 
 #include <chrono>
 #include <cstdio>
@@ -38,7 +38,7 @@ NormalsTimes runNormals(const NormalsOptions& o, bool quiet) {
 
   NormalMapSettings settings;
   settings.strength = o.strength.value_or(kDefaultStrength);
-  // No --filter (or --filter auto): the filter the data calls for (core/filter_choice.h).
+  // No --filter (or --filter auto): the filter the data calls for (core/maps/filter_choice.h).
   if (o.filter) {
     settings.filter = *o.filter;
   } else {

@@ -1,7 +1,7 @@
 // `vkdemo normals`: options and the job, shared by the command and its benchmark.
 #pragma once
-#include "core/heightfield.h"
-#include "core/image_io.h"
+#include "core/maps/heightfield.h"
+#include "core/maps/height_image.h"
 #include "cli/session.h"
 
 #include <optional>

@@ -2,8 +2,8 @@
 // so a plain `x < lo || x > hi` lets them through) within the option's range, and messages that
 // say the option's name and range in a line, not a C++ limit's 300 digits or a parser's map.
 #pragma once
-#include "core/image_io.h"
-#include "core/render_mode.h"
+#include "core/io/image_io.h"
+#include "core/scene/render_mode.h"
 
 #include <CLI/CLI.hpp>
 
@@ -48,7 +48,7 @@ CLI::Validator oneOf(const std::map<std::string, T>& choices) {
       "one of " + names);
 }
 
-// --mode NAME: one of kRenderModes (core/render_mode.h). Throws UsageError, naming the option and the modes.
+// --mode NAME: one of kRenderModes (core/scene/render_mode.h). Throws UsageError, naming the option and the modes.
 RenderMode parseRenderMode(const std::string& name);
 
 // --max-texels and --max-memory: how large an input image may declare itself (DecodeLimits).

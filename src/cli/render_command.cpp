@@ -1,12 +1,12 @@
 #include "cli/render_command.h"
 
 #include "cli/option_checks.h"
-#include "core/builtin_scene.h"
-#include "core/gltf_loader.h"
-#include "core/image_io.h"
-#include "core/output_file.h"
-#include "gpu/frame.h"
-#include "gpu/heights_pass.h"
+#include "core/scene/builtin_scene.h"
+#include "core/gltf/gltf_loader.h"
+#include "core/maps/height_image.h"
+#include "core/io/output_file.h"
+#include "gpu/render/frame.h"
+#include "gpu/passes/heights_pass.h"
 
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>

@@ -2,9 +2,9 @@
 // glTF model offscreen to an image.
 #pragma once
 #include "cli/session.h"
-#include "core/environment.h"
-#include "core/scene.h"
-#include "gpu/renderer.h"
+#include "core/scene/environment.h"
+#include "core/scene/scene.h"
+#include "gpu/render/renderer.h"
 
 #include <CLI/CLI.hpp>
 

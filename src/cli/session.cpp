@@ -1,7 +1,7 @@
 #include "cli/session.h"
 
 #include "cli/option_checks.h"
-#include "core/scope_exit.h"
+#include "core/io/scope_exit.h"
 #include "gpu/offscreen.h"
 
 #include <stdexcept>

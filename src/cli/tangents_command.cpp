@@ -3,8 +3,8 @@
 // the bakers use.
 #include "cli/commands.h"
 #include "cli/option_checks.h"
-#include "core/gltf_tangents.h"
-#include "core/image_io.h"
+#include "core/gltf/gltf_tangents.h"
+#include "core/io/image_io.h"
 
 #include <chrono>
 #include <malloc.h>

@@ -1,6 +1,5 @@
 #include "gpu/context.h"
 
-#include "gpu/pipeline_cache.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -280,13 +279,13 @@ void createContext(Context& ctx, const ContextOptions& options) {
   VK_CHECK(vkCreateCommandPool(ctx.device, &poolInfo, nullptr, &ctx.commandPool));
   VkFenceCreateInfo fenceInfo{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
   VK_CHECK(vkCreateFence(ctx.device, &fenceInfo, nullptr, &ctx.oneShotFence));
-  createPipelineCache(ctx);
+  ctx.pipelineCache = createPipelineCache(ctx.device, ctx.properties);
 }
 
 void destroyContext(Context& ctx) {
   if (ctx.device) {
     vkDeviceWaitIdle(ctx.device);
-    destroyPipelineCache(ctx);
+    destroyPipelineCache(ctx.device, ctx.properties, ctx.pipelineCache);
     vkDestroyFence(ctx.device, ctx.oneShotFence, nullptr);
     vkDestroyCommandPool(ctx.device, ctx.commandPool, nullptr);
     vkDestroyDevice(ctx.device, nullptr);

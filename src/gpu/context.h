@@ -1,5 +1,6 @@
 // Vulkan instance, physical device choice, logical device and queue.
 #pragma once
+#include "gpu/pipeline_cache.h"
 #include "gpu/vk_check.h"
 
 #include <atomic>
@@ -63,9 +64,7 @@ struct Context {
   // driver object per upload, pass and frame.
   VkFence oneShotFence = VK_NULL_HANDLE;
   // Every pipeline is made through it; kept on disk between runs (gpu/pipeline_cache.h).
-  VkPipelineCache pipelineCache = VK_NULL_HANDLE;
-  std::string pipelineCacheFile;     // empty: not kept on disk
-  uint64_t pipelineCacheLoadedHash = 0; // of the data read at start: unchanged data is not written back
+  PipelineCache pipelineCache;
   std::string deviceName;
   // Counted by the debug messenger; a run with validation that saw errors fails.
   std::atomic<int> validationErrors{0};

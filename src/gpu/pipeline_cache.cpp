@@ -1,6 +1,7 @@
 #include "gpu/pipeline_cache.h"
 
-#include "core/output_file.h"
+#include "core/io/output_file.h"
+#include "gpu/vk_check.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -46,14 +47,14 @@ std::string hex(uint64_t v, int digits) {
   return buf;
 }
 
-std::vector<uint8_t> driverData(const Context& ctx) {
+std::vector<uint8_t> driverData(VkDevice device, VkPipelineCache cache) {
   std::vector<uint8_t> data;
   for (;;) {
     size_t size = 0;
-    VK_CHECK(vkGetPipelineCacheData(ctx.device, ctx.pipelineCache, &size, nullptr));
+    VK_CHECK(vkGetPipelineCacheData(device, cache, &size, nullptr));
     data.resize(size);
     // VK_INCOMPLETE: it grew between the two calls (not here, where one thread makes pipelines).
-    VkResult r = vkGetPipelineCacheData(ctx.device, ctx.pipelineCache, &size, data.data());
+    VkResult r = vkGetPipelineCacheData(device, cache, &size, data.data());
     VK_CHECK(r);
     if (r == VK_SUCCESS) {
       data.resize(size);
@@ -120,31 +121,33 @@ void writePipelineCacheFile(const std::string& file, const std::vector<uint8_t>&
   out.commit();
 }
 
-void createPipelineCache(Context& ctx) {
-  ctx.pipelineCacheFile = pipelineCacheFile(ctx.properties);
-  const std::vector<uint8_t> initial = readPipelineCacheFile(ctx.pipelineCacheFile, ctx.properties);
-  ctx.pipelineCacheLoadedHash = initial.empty() ? 0 : fnv1a(initial);
+PipelineCache createPipelineCache(VkDevice device, const VkPhysicalDeviceProperties& properties) {
+  PipelineCache cache;
+  cache.file = pipelineCacheFile(properties);
+  const std::vector<uint8_t> initial = readPipelineCacheFile(cache.file, properties);
+  cache.loadedHash = initial.empty() ? 0 : fnv1a(initial);
   VkPipelineCacheCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO};
   info.initialDataSize = initial.size();
   info.pInitialData = initial.data();
-  VK_CHECK(vkCreatePipelineCache(ctx.device, &info, nullptr, &ctx.pipelineCache));
+  VK_CHECK(vkCreatePipelineCache(device, &info, nullptr, &cache.handle));
+  return cache;
 }
 
-void destroyPipelineCache(Context& ctx) {
-  if (!ctx.pipelineCache) return;
+void destroyPipelineCache(VkDevice device, const VkPhysicalDeviceProperties& properties, PipelineCache& cache) {
+  if (!cache.handle) return;
   try {
-    if (!ctx.pipelineCacheFile.empty()) {
-      const std::vector<uint8_t> data = driverData(ctx);
+    if (!cache.file.empty()) {
+      const std::vector<uint8_t> data = driverData(device, cache.handle);
       // Unchanged (every warm run, and always on lavapipe, whose cache is its header alone): no
       // write, so that the many short runs of a test suite do not each rewrite and fsync it.
-      if (pipelineCacheHeaderMatches(data, ctx.properties) && fnv1a(data) != ctx.pipelineCacheLoadedHash)
-        writePipelineCacheFile(ctx.pipelineCacheFile, data);
+      if (pipelineCacheHeaderMatches(data, properties) && fnv1a(data) != cache.loadedHash)
+        writePipelineCacheFile(cache.file, data);
     }
   } catch (const std::exception&) {
     // A read-only or full cache folder costs the next run its compile time, nothing more.
   }
-  vkDestroyPipelineCache(ctx.device, ctx.pipelineCache, nullptr);
-  ctx.pipelineCache = VK_NULL_HANDLE;
+  vkDestroyPipelineCache(device, cache.handle, nullptr);
+  cache.handle = VK_NULL_HANDLE;
 }
 
 } // namespace vkdemo

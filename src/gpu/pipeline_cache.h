@@ -5,7 +5,7 @@
 // another device or driver is ignored (and replaced at exit); a failure to write is silent: the
 // cache only ever saves time, it never fails a run.
 #pragma once
-#include "gpu/context.h"
+#include <vulkan/vulkan.h>
 
 #include <cstdint>
 #include <string>
@@ -27,9 +27,15 @@ std::vector<uint8_t> readPipelineCacheFile(const std::string& file, const VkPhys
 // the old file or the new one. Throws on failure.
 void writePipelineCacheFile(const std::string& file, const std::vector<uint8_t>& data);
 
-// Makes ctx.pipelineCache, from the file where it holds valid data.
-void createPipelineCache(Context& ctx);
+struct PipelineCache {
+  VkPipelineCache handle = VK_NULL_HANDLE;
+  std::string file;     // empty: not kept on disk
+  uint64_t loadedHash = 0; // of the data read at start: unchanged data is not written back
+};
+
+// The cache of `device`, from the file where it holds valid data.
+PipelineCache createPipelineCache(VkDevice device, const VkPhysicalDeviceProperties& properties);
 // Writes the cache back where it changed, then destroys it. Never throws.
-void destroyPipelineCache(Context& ctx);
+void destroyPipelineCache(VkDevice device, const VkPhysicalDeviceProperties& properties, PipelineCache& cache);
 
 } // namespace vkdemo

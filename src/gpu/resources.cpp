@@ -1,6 +1,6 @@
 #include "gpu/resources.h"
 
-#include "core/huge_pages.h"
+#include "core/io/huge_pages.h"
 #include "gpu/embedded_shaders.h"
 
 #include <algorithm>
@@ -290,7 +290,7 @@ VkPipeline createComputePipeline(const Context& ctx, VkShaderModule module, VkPi
   info.stage.pSpecializationInfo = spec;
   info.layout = layout;
   VkPipeline pipeline;
-  VK_CHECK(vkCreateComputePipelines(ctx.device, ctx.pipelineCache, 1, &info, nullptr, &pipeline));
+  VK_CHECK(vkCreateComputePipelines(ctx.device, ctx.pipelineCache.handle, 1, &info, nullptr, &pipeline));
   return pipeline;
 }
 

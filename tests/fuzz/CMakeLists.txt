@@ -18,16 +18,17 @@ function(vkdemo_add_fuzzer name)
 endfunction()
 
 vkdemo_add_fuzzer(image
-  SOURCES ${CMAKE_SOURCE_DIR}/src/core/image_io.cpp ${CMAKE_SOURCE_DIR}/src/core/output_file.cpp
-  LIBS vkdemo_core)
+  SOURCES ${CMAKE_SOURCE_DIR}/src/core/io/image_io.cpp ${CMAKE_SOURCE_DIR}/src/core/io/output_file.cpp
+          ${CMAKE_SOURCE_DIR}/src/core/maps/height_image.cpp
+  LIBS vkdemo_maps)
 # Writes the seed corpus (tests/fuzz/image/corpus/ was made by it).
 add_executable(fuzz_image_seeds image/make_seeds.cpp)
 target_include_directories(fuzz_image_seeds PRIVATE ${CMAKE_SOURCE_DIR}/tests)
-target_link_libraries(fuzz_image_seeds PRIVATE vkdemo_core)
+target_link_libraries(fuzz_image_seeds PRIVATE vkdemo_maps)
 
 vkdemo_add_fuzzer(gltf
-  SOURCES ${CMAKE_SOURCE_DIR}/src/core/gltf_loader.cpp
-  LIBS vkdemo_core)
+  SOURCES ${CMAKE_SOURCE_DIR}/src/core/gltf/gltf_loader.cpp
+  LIBS vkdemo_gltf)
 # tests/fuzz/gltf/corpus/ was written by tests/fuzz/gltf/make_seeds.py.
 
 # The structure-aware glTF target: the loader as `vkdemo bake` reads meshes and `vkdemo tangents`'
@@ -35,9 +36,9 @@ vkdemo_add_fuzzer(gltf
 # on every file opened (gltf_struct/open_guard.h). Those two are the harness's own, built without
 # coverage instrumentation: the fuzzer is guided by the loader's branches only.
 vkdemo_add_fuzzer(gltf_struct
-  SOURCES ${CMAKE_SOURCE_DIR}/src/core/gltf_loader.cpp ${CMAKE_SOURCE_DIR}/src/core/gltf_access.cpp
-          ${CMAKE_SOURCE_DIR}/src/core/gltf_tangents.cpp
-  LIBS vkdemo_core)
+  SOURCES ${CMAKE_SOURCE_DIR}/src/core/gltf/gltf_loader.cpp ${CMAKE_SOURCE_DIR}/src/core/gltf/gltf_access.cpp
+          ${CMAKE_SOURCE_DIR}/src/core/gltf/gltf_tangents.cpp
+  LIBS vkdemo_gltf)
 add_library(fuzz_gltf_struct_harness STATIC gltf_struct/gltf_mutator.cpp gltf_struct/open_guard.cpp)
 target_link_libraries(fuzz_gltf_struct_harness PUBLIC nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_link_libraries(fuzz_gltf_struct PRIVATE fuzz_gltf_struct_harness)

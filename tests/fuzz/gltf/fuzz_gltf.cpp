@@ -1,8 +1,8 @@
 // libFuzzer target: the glTF loader on arbitrary bytes, as .glb or .gltf, never touching the
 // file system (no base folder: external buffers and images are refused). A refused file is an
 // InputError; anything else escaping, a crash or a sanitizer report is a finding.
-#include "core/gltf_loader.h"
-#include "core/image_io.h"
+#include "core/gltf/gltf_loader.h"
+#include "core/io/image_io.h"
 
 #include <cstddef>
 #include <cstdint>

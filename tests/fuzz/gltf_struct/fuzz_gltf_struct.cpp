@@ -10,11 +10,11 @@
 #include "gltf_mutator.h"
 #include "open_guard.h"
 
-#include "core/bake.h"
-#include "core/gltf_loader.h"
-#include "core/gltf_tangents.h"
-#include "core/image_io.h"
-#include "core/output_file.h"
+#include "core/bake/bake.h"
+#include "core/gltf/gltf_loader.h"
+#include "core/gltf/gltf_tangents.h"
+#include "core/io/image_io.h"
+#include "core/io/output_file.h"
 
 #include <cstdint>
 #include <cstdio>

@@ -514,7 +514,7 @@ bool mutateMaterial(Doc& doc, Rng& rng) {
   case 3: objectMember(m, "pbrMetallicRoughness")["baseColorTexture"] = info; break;
   case 4: objectMember(m, "pbrMetallicRoughness")["metallicRoughnessTexture"] = info; break;
   default:
-    // vkdemo's own relief texture (core/baked_gltf.h kHeightExtrasKey).
+    // vkdemo's own relief texture (core/gltf/gltf_loader.h kHeightExtrasKey).
     objectMember(m, "extras")["vkdemo_height"] = {{"index", info["index"]}, {"scale", interestingNumber(rng, 0.1)}};
     break;
   }

@@ -1,7 +1,7 @@
 // libFuzzer target: readHeightField on arbitrary bytes. Refusing an input (InputError) is the
 // expected answer to garbage; anything else escaping, a crash, a sanitizer report, a hang past
 // -timeout or memory past -rss_limit_mb is a finding.
-#include "core/image_io.h"
+#include "core/maps/height_image.h"
 #include "formats.h"
 
 #include <OpenImageIO/imageio.h>

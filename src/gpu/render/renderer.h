@@ -1,0 +1,150 @@
+// Any Scene on the GPU, and the graphics pipelines of every mode (SPEC.md §5). The renderer
+// records into colour/depth attachments it is given, so the same code draws into an offscreen
+// image (offscreen.h) or, later, a swapchain image.
+#pragma once
+#include "core/scene/render_mode.h"
+#include "core/scene/scene.h"
+#include "core/scene/view.h"
+#include "gpu/passes/environment.h"
+#include "gpu/passes/normalmap_pass.h"
+#include "gpu/resources.h"
+
+#include <array>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace vkdemo {
+
+// Frames the CPU may record while the GPU still draws earlier ones (the window's two; the
+// offscreen path waits for each and uses slot 0). Each has its own uniform block.
+constexpr uint32_t kFramesInFlight = 2;
+
+// Modes that read heights (the others need only what glTF gives).
+bool needsHeights(RenderMode mode);
+
+// --debug channels, in the order of DEBUG_* in shared.h.
+enum class DebugChannel { None, Normal, GeometryNormal, Tangent, Bitangent, Uv, NormalTexture, Height, Handedness };
+constexpr int kDebugChannelCount = 9;
+const char* toString(DebugChannel channel);
+
+struct RenderSettings {
+  // Relief depth D in world units, shared by every mode.
+  float heightScale = kBuiltinReliefDepth;
+  glm::vec2 layers{8.0f, 48.0f};    // steep / pom: min, max layers (by view angle)
+  bool shadows = false;             // pom self-shadowing
+  float tessLevel = 0.0f;           // displacement: fixed level, 0 = adaptive
+  // Displacement, adaptive: target edge length in pixels. 3: the least at which adaptive
+  // displacement is closer to level 64 than POM at the default view (docs/techniques.md).
+  float edgePx = 3.0f;
+  ViewSettings view;
+  DebugChannel debug = DebugChannel::None;
+  float lightIntensity = 3.0f;       // illuminance of the directional light (linear units)
+  float environmentIntensity = 1.0f; // scales the image-based light
+  // The seed's per-fragment frame (renormalised, re-orthogonalised: for `average` tangents)
+  // rather than the interpolated one MikkTSpace's bakers invert (file and MikkTSpace tangents).
+  bool seedFrame = false;
+  bool wireframe = false; // polygon edges only, on a renderer made with wireframe pipelines
+  // Roughness widened by the spread of the normals a minified normal map averages (Toksvig).
+  bool specularAntiAliasing = true;
+};
+
+struct GpuMesh {
+  Buffer vertices, indices;
+  uint32_t indexCount = 0;
+  glm::mat4 model{1.0f};
+  int material = 0;
+  float worldPerUv = 1.0f;    // in the normal texture's texture coordinates
+  glm::vec3 center{0.0f};     // world-space centre of its bounds: blended meshes are sorted by it
+};
+
+struct GpuMaterial {
+  VkDescriptorSet set = VK_NULL_HANDLE;
+  AlphaMode alphaMode = AlphaMode::Opaque;
+  bool doubleSided = false;
+  bool hasHeight = false;
+};
+
+struct SceneGpu {
+  std::vector<GpuMesh> meshes;
+  std::vector<Image> textures;      // the scene's textures and the 1×1 defaults
+  std::vector<VkSampler> samplers;  // [0]: glTF's default sampler, then the scene's
+  std::vector<GpuMaterial> materials;
+  Buffer materialUniforms;
+  VkDescriptorSetLayout materialLayout = VK_NULL_HANDLE;
+  VkDescriptorPool pool = VK_NULL_HANDLE;
+  EnvironmentGpu environment;
+  Bounds bounds;
+  bool hasRelief = false;       // every drawn material has heights
+  float normalStrength = 0.0f;  // S of normal maps made from heights (SPEC.md §1), 0 if none was made
+  double normalMapMs = 0.0;     // GPU time of the compute pass that made them
+  // The normal maps made from heights: which texture, from which height image, at what world
+  // size per uv (remakeNormalMaps makes them again for a new relief depth).
+  struct HeightNormals {
+    int texture, image;
+    float worldPerUv;
+  };
+  std::vector<HeightNormals> heightNormals;
+  double uploadMs = 0.0;        // GPU time of texture uploads and mip generation
+};
+
+// Uploads meshes and textures, and takes over the environment (prefiltered on the GPU already,
+// possibly while the scene loaded): `gpu` destroys it with the rest, on failure too. Normal maps
+// of materials with `normalFromHeight` are computed from their heights by the compute shader,
+// with the strength that the relief depth `heightScale` implies (S = D · texels / worldPerUv).
+void createSceneGpu(const Context& ctx, SceneGpu& gpu, const Scene& scene, EnvironmentGpu&& environment,
+                    float heightScale, NormalMapPass& normalPass);
+void destroySceneGpu(const Context& ctx, SceneGpu& gpu);
+// A new relief depth: the compute pass makes the normal maps from heights again, with the
+// strength it implies, into the same textures (mips included), so depth and strength agree.
+// Call with no frame in flight that samples them.
+void remakeNormalMaps(const Context& ctx, SceneGpu& gpu, const Scene& scene, float heightScale, NormalMapPass& normalPass);
+
+struct Renderer {
+  VkDescriptorSetLayout frameLayout = VK_NULL_HANDLE;
+  VkPipelineLayout layout = VK_NULL_HANDLE;
+  VkDescriptorPool pool = VK_NULL_HANDLE;
+  // Per frame in flight: recording frame k writes slot k's uniforms while the GPU may still
+  // read the other slot's.
+  std::array<VkDescriptorSet, kFramesInFlight> frameSets{};
+  std::array<Buffer, kFramesInFlight> uniforms{};
+  // Pipelines per mode × cull mode × front face × blending, for the combinations the scene
+  // uses. Static state rather than dynamic: lavapipe compiles a draw-time variant of a pipeline
+  // whose cull mode or front face is dynamic, 200-300 ms on the first draw of each.
+  struct PipelineKey {
+    RenderMode mode;
+    bool doubleSided; // cull none, else back faces
+    bool mirrored;    // clockwise front faces: a transform with negative determinant
+    bool blended;     // alpha blending, no depth writes (on targets that can blend)
+    bool wireframe;   // polygon mode line (renderers made with `wireframe`)
+    auto operator<=>(const PipelineKey&) const = default;
+  };
+  std::map<PipelineKey, VkPipeline> pipelines;
+  VkFormat colorFormat = VK_FORMAT_UNDEFINED, depthFormat = VK_FORMAT_UNDEFINED;
+};
+
+// `wireframe`: also the line pipelines RenderSettings::wireframe draws with (needs ctx.fillModeNonSolid).
+void createRenderer(const Context& ctx, Renderer& renderer, const SceneGpu& scene, VkFormat colorFormat,
+                    VkFormat depthFormat, bool wireframe = false);
+void destroyRenderer(const Context& ctx, Renderer& renderer);
+
+// One view: a mode drawn into a rectangle of the target.
+struct View {
+  RenderMode mode;
+  VkRect2D rect;
+};
+
+// Throws with a clear message when a view asks for something the device or the scene lacks.
+void checkModeSupported(const Context& ctx, const SceneGpu& scene, RenderMode mode);
+
+// Records the views into colour/depth (both already in attachment layouts), one timed pass each,
+// with the uniforms of frame slot `slot` (< kFramesInFlight; its previous frame must have completed).
+void recordViews(VkCommandBuffer cmd, const Context& ctx, Renderer& renderer, const SceneGpu& scene,
+                 const std::vector<View>& views, const RenderSettings& settings, VkImage colorImage,
+                 VkImageView color, VkImage depthImage, VkImageView depth, GpuTimer& timer, uint32_t slot = 0);
+
+// Patches per draw call for displacement at `maxLevel`: lavapipe silently drops output when one
+// draw generates more than 2^16 tessellated vertices, so (patches)·(level + 1)² stays below it.
+uint32_t patchesPerDraw(float maxLevel);
+
+} // namespace vkdemo
