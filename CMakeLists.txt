@@ -95,7 +95,7 @@ vkdemo_compile_shaders(vkdemo_shaders "${SHADER_SOURCES}" "heights.comp=HEIGHTS_
 # gpu: the device and its objects; the compute passes; the renderer; the window's swapchain and overlay.
 vkdemo_subsystem(vkdemo_gpu gpu PUBLIC vkdemo_io vkdemo_shaders Vulkan::Vulkan)
 vkdemo_subsystem(vkdemo_passes gpu/passes PUBLIC vkdemo_gpu vkdemo_maps vkdemo_scene)
-vkdemo_subsystem(vkdemo_render gpu/render PUBLIC vkdemo_passes)
+vkdemo_subsystem(vkdemo_render gpu/render PUBLIC vkdemo_passes vkdemo_gltf)
 # The window (vkdemo --window): GLFW, and Dear ImGui 1.86 with its GLFW and Vulkan back ends
 # compiled into Debian's static libimgui.a (pkg-config: imgui, which brings stb's include path).
 vkdemo_subsystem(vkdemo_window gpu/window PUBLIC vkdemo_gpu glfw PkgConfig::IMGUI)

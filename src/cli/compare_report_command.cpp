@@ -52,16 +52,17 @@ void compareReport(CompareReportOptions o) {
   }
   if (modes.empty())
     for (int m = 0; m < kRenderModeCount; ++m) modes.push_back(RenderMode(m));
-  PreparedScene prepared = prepareScene(o.render);
+  PreparedScene prepared = loadScene(o.render);
+  const RenderSettings base = renderSettings(o.render, prepared);
   GpuSession session(o.render.device, true);
   Context& ctx = session.ctx();
   checkSizeOnDevice(ctx, width, height);
   std::vector<glm::vec3> cameras(std::begin(kReportCameras), std::end(kReportCameras));
-  if (!o.render.camera.empty() || !o.render.preset.empty()) cameras = {o.render.settings.view.camera};
-  if (!o.render.preset.empty() && !o.depthsGiven) o.depths = {o.render.settings.heightScale};
+  if (!o.render.camera.empty() || !o.render.preset.empty()) cameras = {base.view.camera};
+  if (!o.render.preset.empty() && !o.depthsGiven) o.depths = {base.heightScale};
   std::printf("against displacement at level 64, %ux%u, on %s; position in texels of the %d² height map; "
               "displacement adaptive at --edge-px %g\n",
-              width, height, ctx.deviceName.c_str(), o.render.textureSize, o.render.settings.edgePx);
+              width, height, ctx.deviceName.c_str(), o.render.textureSize, base.edgePx);
   for (float depth : o.depths) {
     FrameSetup debugSetup, colourSetup;
     ScopeExit release([&] {
@@ -71,7 +72,7 @@ void compareReport(CompareReportOptions o) {
     createFrameSetup(ctx, debugSetup, prepared.scene, prepared.environment, depth, width, height, true);
     createFrameSetup(ctx, colourSetup, prepared.scene, prepared.environment, depth, width, height);
     for (glm::vec3 camera : cameras) {
-      RenderSettings s = o.render.settings;
+      RenderSettings s = base;
       s.heightScale = depth;
       s.view.camera = camera;
       auto rows = measureTechniques(ctx, debugSetup, colourSetup, s, modes, float(o.render.textureSize));
@@ -84,7 +85,7 @@ void compareReport(CompareReportOptions o) {
                     r.errors.colourMad);
     }
     if (depth == o.depths.front()) {
-      RenderSettings s = o.render.settings;
+      RenderSettings s = base;
       s.heightScale = depth;
       std::printf("\npopping: --edge-px %g -> %g at camera 25,14,2 changes %zu pixels by more than 20/255\n",
                   s.edgePx, s.edgePx * 1.025f, poppingPixels(ctx, colourSetup, s));

@@ -1,12 +1,8 @@
 #include "cli/render_command.h"
 
 #include "cli/option_checks.h"
-#include "core/scene/builtin_scene.h"
-#include "core/gltf/gltf_loader.h"
-#include "core/maps/height_image.h"
 #include "core/io/output_file.h"
 #include "gpu/render/frame.h"
-#include "gpu/passes/heights_pass.h"
 
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
@@ -188,133 +184,52 @@ void resolveRenderOptions(RenderOptions& o, uint32_t& width, uint32_t& height) {
   if (o.output.empty()) o.output = "vkdemo-" + o.mode + ".png";
 }
 
-static EnvironmentImage environmentImage(const std::string& file) {
-  return file.empty() ? makeSkyEnvironment() : readEnvironment(file);
-}
-
-PreparedScene prepareScene(RenderOptions& o, bool withEnvironment) {
-  PreparedScene p;
-  auto t0 = std::chrono::steady_clock::now();
-  if (withEnvironment) p.environment = environmentImage(o.environment);
-  if (o.model.empty()) {
-    p.scene = makeBuiltinScene(o.textureSize);
-    return p;
+PreparedScene loadScene(const RenderOptions& o, bool withEnvironment) {
+  SceneRequest r;
+  r.model = o.model;
+  r.heightFile = o.heightFile;
+  r.environment = o.environment;
+  r.withEnvironment = withEnvironment;
+  r.tangents = o.tangents == "average" ? TangentMethod::Average : TangentMethod::MikkTSpace;
+  r.textureSize = o.textureSize;
+  r.maxBytes = o.maxBytes;
+  r.view = o.settings.view;
+  r.cameraAnglesGiven = !o.camera.empty();
+  r.cameraDistanceGiven = o.camera.size() == 3;
+  r.lightGiven = !o.light.empty();
+  r.reliefDepth = o.settings.heightScale;
+  r.reliefDepthGiven = o.heightScaleGiven;
+  PreparedScene p = prepareScene(r);
+  if (const std::optional<GltfLoadReport>& report = p.load) {
+    for (const std::string& w : report->warnings) std::fprintf(stderr, "vkdemo: warning: %s\n", w.c_str());
+    std::printf("loaded %s: %zu triangles in %zu primitives, %zu materials; tangents from the file for %zu, computed (%s) "
+                "for %zu, %zu vertices split; %.0f ms (parse %.0f, images %.0f, meshes %.0f, tangents %.0f)\n",
+                o.model.c_str(), report->triangles, p.scene.objects.size(), p.scene.materials.size() - 1,
+                report->primitivesWithTangents, o.tangents.c_str(), report->primitivesTangentsComputed,
+                report->verticesSplitForTangents, p.loadMs, report->parseMs, report->imagesMs, report->meshesMs,
+                report->tangentsMs);
   }
-  GltfLoadReport report;
-  // libpng and tinygltf print to stderr on broken images: their words join the one-line error.
-  p.scene = foldingLibraryStderr([&] {
-    return loadGltf(o.model, &report, o.tangents == "average" ? TangentMethod::Average : TangentMethod::MikkTSpace, o.maxBytes);
-  });
-  for (const std::string& w : report.warnings) std::fprintf(stderr, "vkdemo: warning: %s\n", w.c_str());
-  const Bounds bounds = sceneBounds(p.scene);
-  if (!o.heightFile.empty() && o.heightFile != "auto") {
-    HeightField field = readHeightFieldOneLine(o.heightFile);
-    SceneImage heights;
-    heights.name = o.heightFile;
-    heights.width = field.width;
-    heights.height = field.height;
-    heights.grey = std::move(field.h);
-    p.scene.images.push_back(std::move(heights));
-    // The heights live in the normal texture's uv space; a material without a normal texture
-    // gets its normal map from them, as the built-in scene does.
-    for (SceneMaterial& m : p.scene.materials) {
-      m.height.image = int(p.scene.images.size() - 1);
-      m.height.texCoord = m.normal.present() ? m.normal.texCoord : 0;
-      m.height.sampler = m.normal.present() ? m.normal.sampler : -1;
-      if (!m.normal.present()) m.normalFromHeight = true;
-    }
-  }
-  if (!o.heightScaleGiven && o.heightFile != "auto") {
-    o.settings.heightScale = 0.02f * bounds.radius();
-    // A file that carries its heights (`vkdemo bake --gltf`) also says how deep they are.
-    if (o.heightFile.empty())
-      for (const SceneMaterial& m : p.scene.materials)
-        if (m.height.present() && m.heightScale > 0.0f) o.settings.heightScale = m.heightScale;
-  }
-  // Models: front view (glTF's +Z) and their own light unless asked otherwise, framed to their bounds.
-  if (o.camera.empty()) o.settings.view.camera = {0.0f, 0.0f, 0.0f};
-  if (o.light.empty()) o.settings.view.light = kModelLight;
-  frameBounds(o.settings.view, bounds.center(), bounds.radius(), o.camera.size() == 3 ? o.camera[2] : 0.0f);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("loaded %s: %zu triangles in %zu primitives, %zu materials; tangents from the file for %zu, computed (%s) "
-              "for %zu, %zu vertices split; %.0f ms (parse %.0f, images %.0f, meshes %.0f, tangents %.0f)\n",
-              o.model.c_str(), report.triangles, p.scene.objects.size(), p.scene.materials.size() - 1,
-              report.primitivesWithTangents, o.tangents.c_str(), report.primitivesTangentsComputed,
-              report.verticesSplitForTangents, ms, report.parseMs, report.imagesMs, report.meshesMs, report.tangentsMs);
   return p;
 }
 
-// --height auto: every normal texture's heights by least-squares integration on the GPU (the
-// pass of `vkdemo heights`), at strength 1, so they come out in texels; the relief depth they
-// imply is their range × the world size of a texel. Returns the GPU time of the solves.
-double heightsFromNormalMaps(const Context& ctx, Scene& scene, RenderOptions& o) {
-  HeightsPass pass;
-  createHeightsPass(ctx, pass);
-  double ms = 0.0, depth = 0.0;
-  std::map<int, int> made; // normal image → height image
-  try {
-    for (size_t mi = 0; mi < scene.materials.size(); ++mi) {
-      SceneMaterial& m = scene.materials[mi];
-      if (!m.normal.present()) continue;
-      auto it = made.find(m.normal.image);
-      if (it == made.end()) {
-        // A copy of what is needed: pushing the heights below may move scene.images.
-        const SceneImage& normal = scene.images[size_t(m.normal.image)];
-        const int width = normal.width;
-        GradientField g{normal.width, normal.height, {}, {}};
-        const size_t texels = size_t(normal.width) * size_t(normal.height);
-        g.gx.resize(texels);
-        g.gy.resize(texels);
-        const float scale = normal.bits == 16 ? 65535.0f : 255.0f;
-        for (size_t i = 0; i < texels; ++i) {
-          glm::vec3 n = glm::vec3(normal.rgba[4 * i], normal.rgba[4 * i + 1], normal.rgba[4 * i + 2]) / scale * 2.0f - 1.0f;
-          const float len = glm::length(n);
-          n = len > 0.0f ? n / len : glm::vec3(0, 0, 1);
-          normalToGradient(n.x, n.y, n.z, 1.0f, g.gx[i], g.gy[i]);
-        }
-        HeightsStats stats;
-        std::vector<float> u = integrateHeightsGpu(ctx, pass, g, Wrap::Repeat, &stats);
-        ms += stats.solveMs;
-        const auto [lo, hi] = std::minmax_element(u.begin(), u.end());
-        const float range = *hi - *lo;
-        SceneImage heights;
-        heights.name = normal.name + " (heights integrated)";
-        heights.width = normal.width;
-        heights.height = normal.height;
-        heights.grey.resize(texels);
-        for (size_t i = 0; i < texels; ++i) heights.grey[i] = range > 0.0f ? (u[i] - *lo) / range : 1.0f;
-        scene.images.push_back(std::move(heights));
-        it = made.emplace(m.normal.image, int(scene.images.size() - 1)).first;
-        // Depth in world units: `range` texels of height, a texel being worldPerUv / width wide.
-        for (const SceneObject& obj : scene.objects)
-          if (obj.material == int(mi)) depth = std::max(depth, double(range) * worldPerUv(obj, m.normal.texCoord) / width);
-      }
-      m.height = m.normal;
-      m.height.image = it->second;
-    }
-  } catch (...) {
-    destroyHeightsPass(ctx, pass);
-    throw;
-  }
-  destroyHeightsPass(ctx, pass);
-  if (!o.heightScaleGiven && depth > 0.0) o.settings.heightScale = float(depth);
-  return ms;
+bool sceneHasRelief(const Scene& scene, const RenderOptions& o) { return sceneHasRelief(scene, o.heightFile == kAutoHeights); }
+
+double autoHeights(const Context& ctx, PreparedScene& prepared, const RenderOptions& o) {
+  return o.heightFile == kAutoHeights ? heightsFromNormalMaps(ctx, prepared, o.heightScaleGiven) : 0.0;
 }
 
-bool sceneHasRelief(const Scene& scene, const RenderOptions& o) {
-  bool relief = true;
-  for (const SceneObject& obj : scene.objects) {
-    const SceneMaterial& m = scene.materials[size_t(obj.material)];
-    relief = relief && (m.height.present() || (o.heightFile == "auto" && m.normal.present()));
-  }
-  return relief;
+RenderSettings renderSettings(const RenderOptions& o, const PreparedScene& prepared) {
+  RenderSettings s = o.settings;
+  s.view = prepared.view;
+  s.heightScale = prepared.reliefDepth;
+  return s;
 }
 
 void checkReliefAvailable(const std::vector<View>& views, bool relief, const RenderOptions& o) {
   for (const View& v : views)
     if (needsHeights(v.mode) && !relief) {
       // --height auto integrates a normal texture: a material without one gives it nothing to work on.
-      if (o.heightFile == "auto")
+      if (o.heightFile == kAutoHeights)
         throw std::runtime_error("--height auto: " + o.model + " has a material without a normal texture, so there are no "
                                  "heights to integrate for --mode " + o.mode + ": pass --height FILE (a height image in "
                                  "its uv space; the normals are then made from it), or use --mode diffuse");
@@ -405,7 +320,7 @@ void runRender(RenderOptions o) {
         createEnvironmentGpu(ready->session.ctx(), ready->environment, environmentImage(file));
         return ready;
       });
-  PreparedScene prepared = prepareScene(o, false);
+  PreparedScene prepared = loadScene(o, false);
   const bool relief = sceneHasRelief(prepared.scene, o);
   auto views = viewsForMode(o.mode, {width, height}, relief);
   checkReliefAvailable(views, relief, o);
@@ -413,15 +328,15 @@ void runRender(RenderOptions o) {
   GpuSession& session = gpu->session;
   Context& ctx = session.ctx();
   checkSizeOnDevice(ctx, width, height);
-  double heightsMs = 0.0;
-  if (o.heightFile == "auto") heightsMs = heightsFromNormalMaps(ctx, prepared.scene, o);
+  const double heightsMs = autoHeights(ctx, prepared, o);
+  const RenderSettings settings = renderSettings(o, prepared);
 
-  const bool debug = o.settings.debug != DebugChannel::None;
+  const bool debug = settings.debug != DebugChannel::None;
   FrameSetup setup;
   Frame frame;
   try {
-    createFrameSetup(ctx, setup, prepared.scene, std::move(gpu->environment), o.settings.heightScale, width, height, debug);
-    frame = renderFrame(ctx, setup, views, o.settings);
+    createFrameSetup(ctx, setup, prepared.scene, std::move(gpu->environment), settings.heightScale, width, height, debug);
+    frame = renderFrame(ctx, setup, views, settings);
   } catch (...) {
     destroyFrameSetup(ctx, setup);
     throw;
@@ -441,7 +356,7 @@ void runRender(RenderOptions o) {
   double wallMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 
   std::printf("wrote %s (%ux%u, mode %s%s%s, relief depth %g", std::filesystem::absolute(o.output).string().c_str(), width,
-              height, o.mode.c_str(), debug ? ", debug " : "", debug ? o.debug.c_str() : "", o.settings.heightScale);
+              height, o.mode.c_str(), debug ? ", debug " : "", debug ? o.debug.c_str() : "", settings.heightScale);
   if (strength > 0.0f) std::printf(", normal map strength %.1f texels/unit", strength);
   std::printf(", on %s)\n", ctx.deviceName.c_str());
   std::printf("GPU time per pass: environment (upload + prefilter) %.2f ms", envMs);

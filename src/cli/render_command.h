@@ -2,9 +2,8 @@
 // glTF model offscreen to an image.
 #pragma once
 #include "cli/session.h"
-#include "core/scene/environment.h"
-#include "core/scene/scene.h"
 #include "gpu/render/renderer.h"
+#include "gpu/render/scene_setup.h"
 
 #include <CLI/CLI.hpp>
 
@@ -38,22 +37,19 @@ void addRenderOptions(CLI::App& app, RenderOptions& options);
 // Checks and converts the textual options into settings; throws with a one-line message.
 void resolveRenderOptions(RenderOptions& options, uint32_t& width, uint32_t& height);
 
-// The scene the options ask for, with the camera aimed at it; prints what loading took. The
-// environment image too (--environment FILE, or the built-in sky), unless `withEnvironment` is false.
-struct PreparedScene {
-  Scene scene;
-  EnvironmentImage environment;
-};
-PreparedScene prepareScene(RenderOptions& options, bool withEnvironment = true);
-
-// Whether every drawn material has heights (given, or to be integrated by --height auto).
+// The scene the (resolved) options ask for, with the environment image (--environment FILE, or
+// the built-in sky) unless `withEnvironment` is false; prints the loader's warnings and what
+// loading took.
+PreparedScene loadScene(const RenderOptions& options, bool withEnvironment = true);
+// Whether every drawn material has heights (given, or to come from --height auto).
 bool sceneHasRelief(const Scene& scene, const RenderOptions& options);
 // Throws the command line's message when a view of the mode needs heights the scene lacks.
 void checkReliefAvailable(const std::vector<View>& views, bool relief, const RenderOptions& options);
-
-// --height auto: heights integrated from each normal map by the heights pass, and the relief
-// depth they imply unless --height-scale was given. Returns the GPU time of the solves.
-double heightsFromNormalMaps(const Context& ctx, Scene& scene, RenderOptions& options);
+// --height auto: heights from the normal maps (heightsFromNormalMaps), a depth of their own
+// unless --height-scale was given. Returns the GPU time of the solves.
+double autoHeights(const Context& ctx, PreparedScene& prepared, const RenderOptions& options);
+// The options' settings with the view and relief depth the scene was prepared with.
+RenderSettings renderSettings(const RenderOptions& options, const PreparedScene& prepared);
 
 void runRender(RenderOptions options);
 

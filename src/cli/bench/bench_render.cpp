@@ -24,7 +24,8 @@ void benchRender(BenchRenderOptions o) {
   uint32_t width = 0, height = 0;
   resolveRenderOptions(o.render, width, height);
   auto prepareStart = std::chrono::steady_clock::now();
-  PreparedScene prepared = prepareScene(o.render); // the built-in scene: its procedural material is made here
+  PreparedScene prepared = loadScene(o.render); // the built-in scene: its procedural material is made here
+  const RenderSettings settings = renderSettings(o.render, prepared);
   double prepareMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - prepareStart).count();
   GpuSession session(o.render.device, !o.render.noTessellation);
   Context& ctx = session.ctx();
@@ -32,10 +33,10 @@ void benchRender(BenchRenderOptions o) {
   FrameSetup setup;
   ScopeExit release([&] { destroyFrameSetup(ctx, setup); }); // before the session's end, on every path
   auto t0 = std::chrono::steady_clock::now();
-  createFrameSetup(ctx, setup, prepared.scene, prepared.environment, o.render.settings.heightScale, width, height);
+  createFrameSetup(ctx, setup, prepared.scene, prepared.environment, settings.heightScale, width, height);
   double setupMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   std::printf("device: %s\n%ux%u, %d frames per mode (median), texture %d², relief depth %g\n", ctx.deviceName.c_str(),
-              width, height, o.frames, o.render.textureSize, o.render.settings.heightScale);
+              width, height, o.frames, o.render.textureSize, settings.heightScale);
   std::printf("once per run: scene prepared in %.0f ms wall (materials, meshes); setup %.0f ms wall (pipelines, textures, "
               "environment); normal map compute %.2f ms GPU, uploads + mips %.2f ms GPU, environment upload %.2f + "
               "prefilter %.2f ms GPU\n\n",
@@ -50,9 +51,9 @@ void benchRender(BenchRenderOptions o) {
     if (needsHeights(mode) && !setup.scene.hasRelief) continue;
     std::vector<View> views = {View{mode, {{0, 0}, {width, height}}}};
     std::vector<double> sceneMs, readbackMs;
-    renderFrame(ctx, setup, views, o.render.settings); // warm-up: first-touch of the attachments
+    renderFrame(ctx, setup, views, settings); // warm-up: first-touch of the attachments
     for (int f = 0; f < o.frames; ++f) {
-      Frame frame = renderFrame(ctx, setup, views, o.render.settings);
+      Frame frame = renderFrame(ctx, setup, views, settings);
       sceneMs.push_back(frame.passMs[0].second);
       readbackMs.push_back(frame.passMs[1].second);
     }

@@ -368,9 +368,9 @@ std::vector<View> currentViews(const Context& ctx, Viewer& v, std::string& lastG
 }
 
 // Heights, relief depth and camera as the offscreen command would have them for `o`.
-PreparedScene loadScene(const Context& ctx, RenderOptions& o) {
-  PreparedScene prepared = prepareScene(o);
-  if (o.heightFile == "auto") heightsFromNormalMaps(ctx, prepared.scene, o);
+PreparedScene loadWindowScene(const Context& ctx, const RenderOptions& o) {
+  PreparedScene prepared = loadScene(o);
+  autoHeights(ctx, prepared, o);
   return prepared;
 }
 
@@ -402,10 +402,10 @@ void runLoop(const Context& ctx, Viewer& v, RenderOptions& o, PreparedScene& pre
       VK_CHECK(vkDeviceWaitIdle(ctx.device));
       const auto t0 = std::chrono::steady_clock::now();
       if (v.state.reload) {
-        // prepareScene frames the model again: the camera and every other setting stay.
+        // The scene is framed again: the camera and every other setting stay.
         const RenderSettings keep = v.state.settings;
         o.tangents = v.state.tangents;
-        prepared = loadScene(ctx, o);
+        prepared = loadWindowScene(ctx, o);
         v.state.settings = keep;
         v.state.settings.seedFrame = o.tangents == "average";
         destroySceneSide(ctx, v);
@@ -493,7 +493,7 @@ void runWindow(RenderOptions o, const WindowOptions& wo) {
   const char** extensions = glfwGetRequiredInstanceExtensions(&extensionCount);
   if (!extensions) throw std::runtime_error("--window: Vulkan cannot present to this display (" + lastGlfwError + ")");
 
-  PreparedScene prepared = prepareScene(o);
+  PreparedScene prepared = loadScene(o);
   const bool relief = sceneHasRelief(prepared.scene, o);
   checkReliefAvailable(viewsForMode(o.mode, {width, height}, relief), relief, o);
 
@@ -505,13 +505,13 @@ void runWindow(RenderOptions o, const WindowOptions& wo) {
   };
   GpuSession session(o.device, !o.noTessellation, windowNeeds);
   Context& ctx = session.ctx();
-  if (o.heightFile == "auto") heightsFromNormalMaps(ctx, prepared.scene, o);
+  autoHeights(ctx, prepared, o);
 
   Viewer v;
   v.vsync = !wo.noVsync;
   v.ui = !wo.noUi;
   v.state.mode = o.mode;
-  v.state.settings = o.settings;
+  v.state.settings = renderSettings(o, prepared);
   v.state.tangents = o.tangents;
   v.info.device = ctx.deviceName;
   v.info.wireframe = ctx.fillModeNonSolid;
