@@ -24,13 +24,13 @@ vec2 toPixels(vec3 world) {
   vec4 clip = frame.viewProj * vec4(world, 1.0);
   // Points behind the eye: keep w positive so the edge gets the maximum level, not garbage.
   vec2 ndc = clip.xy / max(clip.w, 1e-3);
-  return (ndc * 0.5 + 0.5) * frame.viewport.xy;
+  return (ndc * 0.5 + 0.5) * frame.viewport;
 }
 
 float edgeLevel(vec3 a, vec3 b) {
-  if (frame.tess.x > 0.0) return frame.tess.x;
+  if (frame.tessLevel > 0.0) return frame.tessLevel;
   float pixels = distance(toPixels(a), toPixels(b));
-  return clamp(pixels / frame.tess.y, 1.0, frame.tess.z);
+  return clamp(pixels / frame.edgePx, 1.0, frame.maxTessLevel);
 }
 
 // Whether the patch, including everything its displacement can reach (down to D below each
@@ -41,7 +41,7 @@ bool outsideFrustum() {
   vec4 c[6];
   for (int i = 0; i < 3; ++i) {
     c[i] = frame.viewProj * vec4(inWorldPos[i], 1.0);
-    c[i + 3] = frame.viewProj * vec4(inWorldPos[i] - normalize(inNormal[i]) * frame.relief.x, 1.0);
+    c[i + 3] = frame.viewProj * vec4(inWorldPos[i] - normalize(inNormal[i]) * frame.reliefDepth, 1.0);
   }
   // Count, per plane, the points outside it: left, right, bottom, top, near, far.
   int outside[6] = int[6](0, 0, 0, 0, 0, 0);

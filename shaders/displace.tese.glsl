@@ -34,9 +34,9 @@ layout(location = 4) out vec2 outUv1;
 // It depends on the vertex's position only, never on its patch, so both patches along an edge
 // move its vertices alike.
 float heightLod(vec3 p) {
-  if (frame.tess.x > 0.0) return 0.0;
-  float worldPerPixel = distance(frame.cameraPos.xyz, p) * frame.tess.w;
-  float texelsPerVertex = worldPerPixel * frame.tess.y * float(textureSize(heightMap, 0).x) / draw.params.x;
+  if (frame.tessLevel > 0.0) return 0.0;
+  float worldPerPixel = distance(frame.cameraPos, p) * frame.pixelSize;
+  float texelsPerVertex = worldPerPixel * frame.edgePx * float(textureSize(heightMap, 0).x) / draw.worldPerUv;
   return max(log2(texelsPerVertex) - 1.0, 0.0);
 }
 
@@ -49,8 +49,8 @@ void main() {
   precise vec2 uv = w.x * inUv[0] + w.y * inUv[1] + w.z * inUv[2];
   precise vec2 uv1 = w.x * inUv1[0] + w.y * inUv1[1] + w.z * inUv1[2];
   // Heights live in the normal texture's texture coordinate set.
-  precise float h = textureLod(heightMap, material.texCoords1.y > 0.5 ? uv1 : uv, heightLod(p)).r;
-  p += n * (frame.relief.x * (h - 1.0));
+  precise float h = textureLod(heightMap, material.heightTexCoord != 0u ? uv1 : uv, heightLod(p)).r;
+  p += n * (frame.reliefDepth * (h - 1.0));
   outWorldPos = p;
   outNormal = n;
   outTangent = vec4(w.x * inTangent[0].xyz + w.y * inTangent[1].xyz + w.z * inTangent[2].xyz, inTangent[0].w);

@@ -25,8 +25,8 @@ layout(location = 0) out vec4 outColor;
 // not arrays: a dynamically indexed local array goes to scratch memory on llvmpipe (10x slower).
 vec2 uv0, uv1, dx0, dy0, dx1, dy1;
 
-vec4 sampleSet(sampler2D map, float set) {
-  return set > 0.5 ? textureGrad(map, uv1, dx1, dy1) : textureGrad(map, uv0, dx0, dy0);
+vec4 sampleSet(sampler2D map, uint set) {
+  return set != 0u ? textureGrad(map, uv1, dx1, dy1) : textureGrad(map, uv0, dx0, dy0);
 }
 
 vec4 debugColor(int channel, vec3 n, vec3 ng, vec3 t, vec3 b, float w, vec2 uv, vec3 texel, float h) {
@@ -48,7 +48,7 @@ void main() {
   dx1 = dFdx(uv1);
   dy1 = dFdy(uv1);
   // The geometric surface's cosine to the light and its change over the pixel, before any branch.
-  float geometricNl = dot(normalize(inNormal) * (material.alpha.z > 0.5 && !gl_FrontFacing ? -1.0 : 1.0), frame.lightDir.xyz);
+  float geometricNl = dot(normalize(inNormal) * (material.doubleSided != 0u && !gl_FrontFacing ? -1.0 : 1.0), frame.lightDir);
   float geometricNlWidth = fwidth(geometricNl);
   // The tangent frame. Seed frame (SPEC.md §4, step 3): renormalise, re-orthogonalise, rebuild
   // B' = m N×T'. Otherwise the frame as interpolated: B = w·N×T with N, T unnormalised, the
@@ -56,33 +56,33 @@ void main() {
   float w = inTangent.w < 0.0 ? -1.0 : 1.0;
   vec3 n = normalize(inNormal);
   vec3 t, b;
-  if (frame.debug.y > 0.5) {
+  if (frame.seedFrame != 0u) {
     t = normalize(inTangent.xyz - dot(inTangent.xyz, n) * n);
     b = w * cross(n, t);
   } else {
     t = inTangent.xyz;
     b = w * cross(inNormal, inTangent.xyz);
   }
-  vec3 tn = frame.debug.y > 0.5 ? n : inNormal;
+  vec3 tn = frame.seedFrame != 0u ? n : inNormal;
   // Double-sided: a back face is lit as the front of a surface facing the other way, so the
   // whole frame turns over (glTF: "back-face normals MUST be reversed"; the tangent and
   // bitangent with it, so the normal map's relief turns over too).
-  if (material.alpha.z > 0.5 && !gl_FrontFacing) {
+  if (material.doubleSided != 0u && !gl_FrontFacing) {
     n = -n;
     tn = -tn;
     t = -t;
     b = -b;
   }
   mat3 tbn = mat3(t, b, tn); // tangent → world
-  vec3 v = normalize(frame.cameraPos.xyz - inWorldPos);
-  vec3 l = frame.lightDir.xyz;
+  vec3 v = normalize(frame.cameraPos - inWorldPos);
+  vec3 l = frame.lightDir;
   // Tangent space of an orthonormal frame: the transpose is the inverse.
   mat3 toTangent = transpose(mat3(normalize(t), normalize(b), n));
   vec3 viewTs = toTangent * v;
 
   // Relief modes move the height texture's coordinates (the normal texture's set); textures on
   // the same set move with them.
-  bool set1 = material.texCoords1.y > 0.5;
+  bool set1 = material.heightTexCoord != 0u;
   vec2 uv = set1 ? uv1 : uv0, dx = set1 ? dx1 : dx0, dy = set1 ? dy1 : dy0;
   float shadow = 1.0;
   if (MODE == MODE_PARALLAX) {
@@ -90,39 +90,39 @@ void main() {
   } else if (MODE == MODE_STEEP || MODE == MODE_POM) {
     ReliefHit hit = marchRelief(uv, viewTs, dx, dy, MODE == MODE_POM);
     uv = hit.uv;
-    if (MODE == MODE_POM && frame.layers.z > 0.5) shadow = reliefShadow(hit, toTangent * l, dx, dy);
+    if (MODE == MODE_POM && frame.shadows != 0u) shadow = reliefShadow(hit, toTangent * l, dx, dy);
   }
   if (set1) uv1 = uv;
   else uv0 = uv;
-  vec4 baseColor = material.baseColorFactor * sampleSet(baseColorMap, material.texCoords0.x);
-  if (int(material.alpha.x) == ALPHA_MASK && baseColor.a < material.alpha.y) discard;
+  vec4 baseColor = material.baseColorFactor * sampleSet(baseColorMap, material.baseColorTexCoord);
+  if (int(material.alphaMode) == ALPHA_MASK && baseColor.a < material.alphaCutoff) discard;
 
   // rgb: the direction; a: the mean normal's length over the texel's footprint (mips.comp).
-  vec4 texel = sampleSet(normalMap, material.texCoords0.z);
+  vec4 texel = sampleSet(normalMap, material.normalTexCoord);
   vec3 normalTs;
   if (MODE == MODE_DIFFUSE) normalTs = vec3(0.0, 0.0, 1.0);
   else if (MODE == MODE_BUMP) normalTs = bumpNormal(uv, dx, dy);
-  else normalTs = normalize((2.0 * texel.rgb - 1.0) * vec3(material.pbr.zz, 1.0)); // SPEC.md §1 decode, glTF scale
+  else normalTs = normalize((2.0 * texel.rgb - 1.0) * vec3(vec2(material.normalScale), 1.0)); // SPEC.md §1 decode, glTF scale
   vec3 shadingN = normalize(tbn * normalTs);
 
-  int channel = int(frame.debug.x);
+  int channel = int(frame.debugChannel);
   if (channel != DEBUG_NONE) {
     float h = textureGrad(heightMap, uv, dx, dy).r;
     outColor = debugColor(channel, shadingN, n, normalize(t), normalize(b), w, uv, texel.rgb, h);
     return;
   }
 
-  vec4 mr = sampleSet(metallicRoughnessMap, material.texCoords0.y);
+  vec4 mr = sampleSet(metallicRoughnessMap, material.metallicRoughnessTexCoord);
   SurfacePbr s;
   s.baseColor = baseColor.rgb;
-  s.metallic = clamp(material.pbr.x * mr.b, 0.0, 1.0);
-  s.roughness = clamp(material.pbr.y * mr.g, 0.03, 1.0);
+  s.metallic = clamp(material.metallicFactor * mr.b, 0.0, 1.0);
+  s.roughness = clamp(material.roughnessFactor * mr.g, 0.03, 1.0);
   // Specular anti-aliasing in every mode that shades with the relief's normals. Bump takes its
   // normal from the heights, not the normal map, but the map is the same relief's (the built-in
   // material's is made from those very heights), so its mean length measures the same spread.
-  if (MODE != MODE_DIFFUSE && frame.relief.y > 0.5) s.roughness = toksvigRoughness(s.roughness, texel.a, material.pbr.z);
-  s.occlusion = mix(1.0, sampleSet(occlusionMap, material.texCoords0.w).r, material.pbr.w);
-  s.emissive = material.emissive.rgb * sampleSet(emissiveMap, material.texCoords1.x).rgb;
+  if (MODE != MODE_DIFFUSE && frame.specularAntiAliasing != 0u) s.roughness = toksvigRoughness(s.roughness, texel.a, material.normalScale);
+  s.occlusion = mix(1.0, sampleSet(occlusionMap, material.occlusionTexCoord).r, material.occlusionStrength);
+  s.emissive = material.emissiveFactor * sampleSet(emissiveMap, material.emissiveTexCoord).rgb;
 
   // A mapped normal can face a light that the geometric surface faces away from (Schüssler et
   // al. 2017, "Microfacet-based Normal Mapping for Robust Monte Carlo Path Tracing", where this
@@ -132,8 +132,8 @@ void main() {
   // BRDF says (the fade this replaces dimmed it ×0.77). The step is box-filtered over the
   // pixel's footprint, so a curved mesh's terminator is antialiased, not a jagged line.
   float horizon = clamp(geometricNl / max(geometricNlWidth, 1e-4) + 0.5, 0.0, 1.0);
-  vec3 color = shadeDirectional(s, shadingN, v, l, frame.lightColor.rgb) * shadow * horizon;
+  vec3 color = shadeDirectional(s, shadingN, v, l, frame.lightIlluminance) * shadow * horizon;
   color += shadeEnvironment(s, shadingN, v) + s.emissive;
-  float alpha = int(material.alpha.x) == ALPHA_BLEND ? baseColor.a : 1.0;
+  float alpha = int(material.alphaMode) == ALPHA_BLEND ? baseColor.a : 1.0;
   outColor = vec4(color, alpha);
 }

@@ -23,7 +23,7 @@ void main() {
   // the surface, so they move with the model matrix itself. A mirroring transform reverses
   // N×T, so the handedness takes det's sign to keep B' = w·N×T' the transformed bitangent.
   outNormal = mat3(draw.normalMatrix[0].xyz, draw.normalMatrix[1].xyz, draw.normalMatrix[2].xyz) * inNormal;
-  outTangent = vec4(mat3(draw.model) * inTangent.xyz, inTangent.w * draw.params.y);
+  outTangent = vec4(mat3(draw.model) * inTangent.xyz, inTangent.w * draw.bitangentSign);
   outUv = inUv;
   outUv1 = inUv1;
   gl_Position = frame.viewProj * world;

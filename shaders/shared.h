@@ -79,7 +79,7 @@ struct NormalMapParams {
 #define MATERIAL_BINDING_HEIGHT 6
 #define MATERIAL_BINDING_COUNT 7
 
-// --debug channels (FrameUniforms.debug.x): vectors written as 0.5·v + 0.5, unlit.
+// --debug channels (FrameUniforms.debugChannel): vectors written as 0.5·v + 0.5, unlit.
 #define DEBUG_NONE 0
 #define DEBUG_NORMAL 1          // world-space shading normal after the normal map
 #define DEBUG_GEOMETRY_NORMAL 2 // interpolated vertex normal (flipped on back faces of double-sided materials)
@@ -112,38 +112,49 @@ struct EnvParams {
 #define MIPS_BINDING_SOURCE 0
 #define MIPS_BINDING_TARGET 1
 
-// std140: vec4s only, so C++ and GLSL agree without padding rules.
+// Uniform blocks (std140) and push constants (std430), laid out so that C++ and GLSL agree
+// without padding: each vec3 is followed by a scalar that fills its fourth slot, a vec2 starts on
+// 8 bytes, flags are uints (0 or 1). gpu/render/renderer.cpp checks the offsets.
 struct FrameUniforms {
   mat4 viewProj;
-  vec4 cameraPos;  // xyz: world position of the eye
-  vec4 lightDir;   // xyz: unit vector toward the light (world)
-  vec4 lightColor; // rgb: illuminance of the directional light (its radiance × solid angle); w: environment intensity
-  // x: relief depth D in world units (the surface is the mesh moved by D·(h − 1) along N),
-  // y: 1 = specular anti-aliasing from the normal map's mean length (Toksvig), 0 = off,
-  // w: smallest view/light cosine steep, pom and shadows divide by (kMinViewCosine)
-  vec4 relief;
-  vec4 layers;     // x, y: min and max layers (steep, pom); z: 1 = pom self-shadowing
-  vec4 tess;       // x: fixed level (0 = adaptive), y: target edge length in px, z: max level,
-                   // w: world size of a pixel at unit distance (2 tan(fovY/2) / view height)
-  vec4 viewport;   // xy: size of the view in pixels
-  vec4 debug;      // x: DEBUG_* channel; y: 1 = seed frame (renormalise, re-orthogonalise), 0 = as interpolated
+  vec3 cameraPos;             // world position of the eye
+  float reliefDepth;          // D in world units: the surface is the mesh moved by D·(h − 1) along N
+  vec3 lightDir;              // unit vector toward the light (world)
+  float minViewCosine;        // the smallest view/light cosine steep, pom and shadows divide by
+  vec3 lightIlluminance;      // the directional light's radiance × solid angle
+  float environmentIntensity; // scales the image-based light
+  float minLayers, maxLayers; // steep, pom: layers at normal and at grazing view
+  uint shadows;               // pom self-shadowing
+  uint specularAntiAliasing;  // roughness widened by the normal map's mean length (Toksvig)
+  float tessLevel;            // displacement: fixed level, 0 = adaptive
+  float edgePx;               // adaptive: target edge length in pixels
+  float maxTessLevel;
+  float pixelSize;            // world size of a pixel at unit distance: 2 tan(fovY/2) / view height
+  vec2 viewport;              // size of the view in pixels
+  uint debugChannel;          // DEBUG_*
+  uint seedFrame;             // the seed's frame (renormalise, re-orthogonalise), not the interpolated one
 };
 
 struct MaterialUniforms {
   vec4 baseColorFactor;
-  vec4 emissive;   // rgb: emissive factor
-  vec4 pbr;        // x: metallic, y: roughness, z: normal scale, w: occlusion strength
-  vec4 alpha;      // x: ALPHA_* mode, y: cutoff, z: 1 = double-sided
-  vec4 texCoords0; // texture coordinate set of base colour, metallic-roughness, normal, occlusion
-  vec4 texCoords1; // x: emissive, y: height (always the normal texture's set)
+  vec3 emissiveFactor;
+  float metallicFactor;
+  float roughnessFactor;
+  float normalScale;
+  float occlusionStrength;
+  float alphaCutoff;
+  uint alphaMode;   // ALPHA_*
+  uint doubleSided;
+  // Texture coordinate set (0 or 1) each texture reads; the height map reads the normal texture's.
+  uint baseColorTexCoord, metallicRoughnessTexCoord, normalTexCoord, occlusionTexCoord;
+  uint emissiveTexCoord, heightTexCoord;
 };
 
 struct DrawConstants {
   mat4 model;
   vec4 normalMatrix[3]; // columns of the inverse transpose of model's upper 3×3 (w unused)
-  // x: world units per unit of texture coordinate (tangent-space offsets ↔ uv offsets),
-  // y: sign of det(model): a mirroring transform flips the bitangent
-  vec4 params;
+  float worldPerUv;     // world units per unit of texture coordinate (tangent-space offsets ↔ uv offsets)
+  float bitangentSign;  // sign of det(model): a mirroring transform flips the bitangent
 };
 
 #ifndef VKDEMO_GLSL

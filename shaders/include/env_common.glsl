@@ -1,16 +1,8 @@
-// Shared by the environment prefiltering passes: equirectangular mapping (the same as pbr.glsl's)
-// and GGX importance sampling on the Hammersley sequence.
-const float PI = 3.14159265358979;
+// Shared by the environment prefiltering passes: GGX importance sampling on the Hammersley sequence.
+#include "include/equirect.glsl"
 
 layout(local_size_x = ENV_GROUP, local_size_y = ENV_GROUP) in;
 layout(push_constant) uniform EnvBlock { EnvParams env; };
-
-vec2 equirectUv(vec3 d) { return vec2(0.5 + atan(d.x, -d.z) / (2.0 * PI), acos(clamp(d.y, -1.0, 1.0)) / PI); }
-
-vec3 equirectDirection(vec2 uv) {
-  float phi = (uv.x - 0.5) * 2.0 * PI, theta = uv.y * PI;
-  return vec3(sin(theta) * sin(phi), cos(theta), -sin(theta) * cos(phi));
-}
 
 vec2 hammersley(uint i, uint n) {
   uint bits = bitfieldReverse(i);

@@ -3,7 +3,7 @@
 // plus image-based lighting from the prefiltered environment (split-sum approximation, with
 // Fdez-Agüera's multiple-scattering energy compensation as the Khronos Sample Viewer does).
 
-const float PI = 3.14159265358979;
+#include "include/equirect.glsl"
 
 struct SurfacePbr {
   vec3 baseColor;
@@ -68,11 +68,6 @@ vec3 shadeDirectional(SurfacePbr s, vec3 n, vec3 v, vec3 l, vec3 e) {
   return (diffuse + specular) * e * nDotL;
 }
 
-// Equirectangular lookup: +Y up, u = 0.5 toward −Z, growing toward +X (seen from inside).
-vec2 equirectUv(vec3 d) {
-  return vec2(0.5 + atan(d.x, -d.z) / (2.0 * PI), acos(clamp(d.y, -1.0, 1.0)) / PI);
-}
-
 vec3 shadeEnvironment(SurfacePbr s, vec3 n, vec3 v) {
   float nDotV = clamp(abs(dot(n, v)), 1e-4, 1.0);
   vec3 f0 = mix(vec3(0.04), s.baseColor, s.metallic);
@@ -92,5 +87,5 @@ vec3 shadeEnvironment(SurfacePbr s, vec3 n, vec3 v) {
   vec3 specular = textureLod(envSpecular, equirectUv(r), level).rgb * fssEss;
   vec3 irradiance = textureLod(envIrradiance, equirectUv(n), 0.0).rgb;
   vec3 diffuse = (fmsEms + kD) * irradiance;
-  return (diffuse + specular) * s.occlusion * frame.lightColor.w;
+  return (diffuse + specular) * s.occlusion * frame.environmentIntensity;
 }

@@ -19,14 +19,14 @@ float depthAtLod(vec2 uv, float lod) { return 1.0 - textureLod(heightMap, uv, lo
 
 // A whole number, so that `layers` steps of 1/layers reach exactly from one end to the other.
 float layerCount(vec2 shiftUv, float cosAngle, float lod) {
-  float byAngle = mix(frame.layers.y, frame.layers.x, clamp(cosAngle, 0.0, 1.0));
+  float byAngle = mix(frame.maxLayers, frame.minLayers, clamp(cosAngle, 0.0, 1.0));
   float texelsCrossed = length(shiftUv * heightTexels()) * exp2(-lod);
-  return ceil(clamp(min(byAngle, ceil(texelsCrossed) + 1.0), frame.layers.x, frame.layers.y));
+  return ceil(clamp(min(byAngle, ceil(texelsCrossed) + 1.0), frame.minLayers, frame.maxLayers));
 }
 
 ReliefHit marchRelief(vec2 uv, vec3 viewTs, vec2 dx, vec2 dy, bool refine) {
   // Clamp |V.z|: at grazing angles the ray would otherwise cross many tiles in one layer.
-  float vz = max(viewTs.z, frame.relief.w);
+  float vz = max(viewTs.z, frame.minViewCosine);
   // Texture offset of the whole ray from depth 0 to depth D.
   vec2 totalShift = tangentToUv(-viewTs.xy / vz * reliefDepth());
   float lod = reliefLod(dx, dy);
@@ -39,7 +39,7 @@ ReliefHit marchRelief(vec2 uv, vec3 viewTs, vec2 dx, vec2 dy, bool refine) {
   float mapDepth = depthAtLod(cur, lod);
   vec2 prev = cur;
   float prevDepth = 0.0, prevMap = mapDepth;
-  int maxSteps = int(frame.layers.y) + 1;
+  int maxSteps = int(frame.maxLayers) + 1;
   for (int i = 0; i < maxSteps && curDepth < mapDepth; ++i) {
     prev = cur;
     prevDepth = curDepth;
@@ -62,7 +62,7 @@ ReliefHit marchRelief(vec2 uv, vec3 viewTs, vec2 dx, vec2 dy, bool refine) {
 float reliefShadow(ReliefHit hit, vec3 lightTs, vec2 dx, vec2 dy) {
   if (lightTs.z <= 0.0) return 0.0;
   if (hit.depth <= 0.0) return 1.0;
-  float lz = max(lightTs.z, frame.relief.w);
+  float lz = max(lightTs.z, frame.minViewCosine);
   vec2 shift = tangentToUv(lightTs.xy / lz * reliefDepth()) * hit.depth; // from the hit up to depth 0
   float lod = reliefLod(dx, dy);
   float layers = layerCount(shift, lightTs.z, lod);

@@ -3,8 +3,8 @@
 // distance d along T moves d / worldPerUv in s; along B ("up the image") it moves −d / worldPerUv in t,
 // where worldPerUv is the draw's world units per unit of texture coordinate.
 
-float reliefDepth() { return frame.relief.x; }
-float worldPerUv() { return draw.params.x; }
+float reliefDepth() { return frame.reliefDepth; }
+float worldPerUv() { return draw.worldPerUv; }
 vec2 heightTexels() { return vec2(textureSize(heightMap, 0)); }
 
 // Depth below the mesh, in units of D: 0 at h = 1, 1 at h = 0.

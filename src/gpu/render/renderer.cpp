@@ -7,6 +7,7 @@
 #include <glm/gtc/packing.hpp>
 
 #include <algorithm>
+#include <cstddef>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -57,18 +58,34 @@ VkPipelineStageFlags2 textureReaders(const Context& ctx) {
 // clamping it caps a ray's texture shift at D / 0.12 (about 8 D) at grazing angles.
 constexpr float kMinViewCosine = 0.12f;
 
+// shared.h's blocks as GLSL lays them out (std140 uniforms, std430 push constants).
+static_assert(offsetof(shader::FrameUniforms, reliefDepth) == 76 && offsetof(shader::FrameUniforms, minViewCosine) == 92 &&
+              offsetof(shader::FrameUniforms, environmentIntensity) == 108 &&
+              offsetof(shader::FrameUniforms, viewport) == 144 && sizeof(shader::FrameUniforms) == 160);
+static_assert(offsetof(shader::MaterialUniforms, metallicFactor) == 28 &&
+              offsetof(shader::MaterialUniforms, heightTexCoord) == 76 && sizeof(shader::MaterialUniforms) == 80);
+static_assert(offsetof(shader::DrawConstants, worldPerUv) == 112 && sizeof(shader::DrawConstants) == 120);
+
 shader::FrameUniforms frameUniforms(const RenderSettings& s, VkExtent2D viewSize, float maxLevel) {
   shader::FrameUniforms u{};
   u.viewProj = viewProjection(s.view, float(viewSize.width) / float(viewSize.height));
-  u.cameraPos = glm::vec4(cameraPosition(s.view), 1.0f);
-  u.lightDir = glm::vec4(directionFromAngles(s.view.light.x, s.view.light.y), 0.0f);
-  u.lightColor = glm::vec4(glm::vec3(s.lightIntensity), s.environmentIntensity);
-  u.relief = glm::vec4(s.heightScale, s.specularAntiAliasing ? 1.0f : 0.0f, 0.0f, kMinViewCosine);
-  u.layers = glm::vec4(s.layers.x, s.layers.y, s.shadows ? 1.0f : 0.0f, 0.0f);
-  u.tess = glm::vec4(s.tessLevel, s.edgePx, maxLevel,
-                     2.0f * std::tan(glm::radians(s.view.fovYDeg) * 0.5f) / float(viewSize.height));
-  u.viewport = glm::vec4(float(viewSize.width), float(viewSize.height), 0.0f, 0.0f);
-  u.debug = glm::vec4(float(int(s.debug)), s.seedFrame ? 1.0f : 0.0f, 0.0f, 0.0f);
+  u.cameraPos = cameraPosition(s.view);
+  u.reliefDepth = s.heightScale;
+  u.lightDir = directionFromAngles(s.view.light.x, s.view.light.y);
+  u.minViewCosine = kMinViewCosine;
+  u.lightIlluminance = glm::vec3(s.lightIntensity);
+  u.environmentIntensity = s.environmentIntensity;
+  u.minLayers = s.layers.x;
+  u.maxLayers = s.layers.y;
+  u.shadows = s.shadows;
+  u.specularAntiAliasing = s.specularAntiAliasing;
+  u.tessLevel = s.tessLevel;
+  u.edgePx = s.edgePx;
+  u.maxTessLevel = maxLevel;
+  u.pixelSize = 2.0f * std::tan(glm::radians(s.view.fovYDeg) * 0.5f) / float(viewSize.height);
+  u.viewport = glm::vec2(float(viewSize.width), float(viewSize.height));
+  u.debugChannel = uint32_t(s.debug);
+  u.seedFrame = s.seedFrame;
   return u;
 }
 
@@ -334,13 +351,21 @@ void fillScene(const Context& ctx, SceneGpu& gpu, const Scene& scene, float heig
 
     shader::MaterialUniforms u{};
     u.baseColorFactor = m.baseColorFactor;
-    u.emissive = glm::vec4(m.emissiveFactor, 0.0f);
-    u.pbr = glm::vec4(m.metallicFactor, m.roughnessFactor, m.normalScale, m.occlusionStrength);
-    u.alpha = glm::vec4(float(int(m.alphaMode)), m.alphaCutoff, m.doubleSided ? 1.0f : 0.0f, 0.0f);
+    u.emissiveFactor = m.emissiveFactor;
+    u.metallicFactor = m.metallicFactor;
+    u.roughnessFactor = m.roughnessFactor;
+    u.normalScale = m.normalScale;
+    u.occlusionStrength = m.occlusionStrength;
+    u.alphaCutoff = m.alphaCutoff;
+    u.alphaMode = uint32_t(m.alphaMode);
+    u.doubleSided = m.doubleSided;
     const int heightSet = m.normal.present() ? m.normal.texCoord : m.height.texCoord;
-    u.texCoords0 = glm::vec4(float(m.baseColor.texCoord), float(m.metallicRoughness.texCoord), float(heightSet),
-                             float(m.occlusion.texCoord));
-    u.texCoords1 = glm::vec4(float(m.emissive.texCoord), float(heightSet), 0.0f, 0.0f);
+    u.baseColorTexCoord = uint32_t(m.baseColor.texCoord);
+    u.metallicRoughnessTexCoord = uint32_t(m.metallicRoughness.texCoord);
+    u.normalTexCoord = uint32_t(heightSet);
+    u.occlusionTexCoord = uint32_t(m.occlusion.texCoord);
+    u.emissiveTexCoord = uint32_t(m.emissive.texCoord);
+    u.heightTexCoord = uint32_t(heightSet);
     std::memcpy(static_cast<uint8_t*>(gpu.materialUniforms.mapped) + stride * i, &u, sizeof(u));
     GpuMaterial gm;
     gm.alphaMode = m.alphaMode;
@@ -775,7 +800,8 @@ void recordViews(VkCommandBuffer cmd, const Context& ctx, Renderer& r, const Sce
         constants.model = mesh.model;
         const glm::mat3 normalMatrix = glm::transpose(glm::inverse(m3));
         for (int c = 0; c < 3; ++c) constants.normalMatrix[c] = glm::vec4(normalMatrix[c], 0.0f);
-        constants.params = glm::vec4(mesh.worldPerUv, det < 0.0f ? -1.0f : 1.0f, 0.0f, 0.0f);
+        constants.worldPerUv = mesh.worldPerUv;
+        constants.bitangentSign = det < 0.0f ? -1.0f : 1.0f;
         vkCmdPushConstants(cmd, r.layout, pushStages, 0, sizeof(constants), &constants);
         VkDeviceSize offset = 0;
         vkCmdBindVertexBuffers(cmd, 0, 1, &mesh.vertices.buffer, &offset);
