@@ -130,7 +130,6 @@ protected:
     createFrameSetup(ctx, setup, scene, sky, heightScale, w, h);
     RenderSettings s;
     s.view = view;
-    s.heightScale = heightScale;
     Frame f = renderFrame(ctx, setup, {View{mode, {{0, 0}, {w, h}}}}, s);
     destroyFrameSetup(ctx, setup);
     return f.rgba;

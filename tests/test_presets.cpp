@@ -40,13 +40,12 @@ double panelDifference(const std::vector<uint8_t>& a, const std::vector<uint8_t>
   return n ? sum / double(n) : 0.0;
 }
 
-// RenderSettings for a preset, as `--preset NAME` sets them.
+// RenderSettings for a preset, as `--preset NAME` sets them (its relief depth goes to the setup).
 RenderSettings presetSettings(const std::string& name) {
   const ViewPreset& p = viewPreset(name);
   RenderSettings s;
   s.view.camera = p.camera;
   s.view.light = p.light;
-  s.heightScale = p.reliefDepth;
   return s;
 }
 
@@ -89,7 +88,7 @@ protected:
 // over POM (7.50 against 7.55) is too thin to test.
 TEST_F(PresetTest, DefaultViewShowsEachStep) {
   const RenderSettings s;
-  setUpAt(s.heightScale, 640, 360);
+  setUpAt(kBuiltinReliefDepth, 640, 360);
   const auto diffuse = render(RenderMode::Diffuse, s), normal = render(RenderMode::Normal, s),
              pom = render(RenderMode::Pom, s);
   const double normalToDiffuse = panelDifference(normal, diffuse), normalToPom = panelDifference(normal, pom);
@@ -108,7 +107,7 @@ TEST_F(PresetTest, DefaultViewShowsEachStep) {
 // displacement's split vertices part at the cylinder's rim: the side wall shows where the cap was.
 TEST_F(PresetTest, GrazingPresetShowsEachFailure) {
   const RenderSettings s = presetSettings("grazing");
-  setUpAt(s.heightScale);
+  setUpAt(viewPreset("grazing").reliefDepth);
   auto e = measure(s, {RenderMode::Parallax, RenderMode::Steep, RenderMode::Pom, RenderMode::Displacement});
   EXPECT_GT(e[RenderMode::Parallax].positionMedian, 3.0 * e[RenderMode::Pom].positionMedian); // 19.5 and 3.9
   EXPECT_GT(e[RenderMode::Pom].silhouettePct, 2.0 * e[RenderMode::Displacement].silhouettePct); // 4.8% and 1.5%

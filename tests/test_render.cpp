@@ -32,7 +32,7 @@ protected:
   FrameSetup setup;
   void SetUp() override {
     GpuTest::SetUp();
-    createFrameSetup(ctx, setup, scene(), sky(), RenderSettings{}.heightScale, kWidth, kHeight);
+    createFrameSetup(ctx, setup, scene(), sky(), kBuiltinReliefDepth, kWidth, kHeight);
   }
   void TearDown() override {
     destroyFrameSetup(ctx, setup);
@@ -156,12 +156,12 @@ TEST_F(RenderTest, BumpMatchesNormalMapping) {
 // in the wrong place costs more than none: docs/techniques.md), so this pins
 // the view that was the default when the ladder was measured.
 TEST_F(RenderTest, ApproximationLadderAgainstDisplacement) {
+  constexpr float kShallow = 0.025f;
   RenderSettings shallow;
-  shallow.heightScale = 0.025f;
   shallow.view.camera = {25.0f, 28.0f, 4.6f};
   shallow.view.light = {-40.0f, 35.0f};
   destroyFrameSetup(ctx, setup);
-  createFrameSetup(ctx, setup, scene(), sky(), shallow.heightScale, kWidth, kHeight);
+  createFrameSetup(ctx, setup, scene(), sky(), kShallow, kWidth, kHeight);
   RenderSettings reference = shallow;
   reference.tessLevel = 64.0f;
   auto truth = render("displacement", reference);

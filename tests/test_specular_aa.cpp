@@ -157,7 +157,6 @@ TEST_F(SpecularAaTest, ChangesNothingWhereTheNormalMapIsNotMinified) {
   FrameSetup setup;
   createFrameSetup(ctx, setup, scene, sky, kDepth, kSize, kSize);
   RenderSettings on;
-  on.heightScale = kDepth;
   on.view.camera = {0.0f, 80.0f, 1.2f};
   on.view.target = {-1.0f, 0.0f, 1.0f}; // away from the cylinder
   on.view.light = {180.0f, 60.0f};      // the highlight in view
@@ -186,7 +185,7 @@ TEST_F(SpecularAaTest, FarViewIsCloserToTheSupersampledReference) {
   static EnvironmentImage sky = makeSkyEnvironment();
   constexpr uint32_t kN = 64, kScale = 8, kBig = kN * kScale;
   FrameSetup setup;
-  createFrameSetup(ctx, setup, scene, sky, RenderSettings{}.heightScale, kBig, kBig);
+  createFrameSetup(ctx, setup, scene, sky, kBuiltinReliefDepth, kBig, kBig);
   // Two views, each with the sun where its mirror reflection falls on the slab's centre.
   for (float elevation : {20.0f, 35.0f}) {
   RenderSettings on;

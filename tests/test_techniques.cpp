@@ -43,8 +43,7 @@ protected:
     createFrameSetup(ctx, debugSetup, scene, sky(), depth, kWidth, kHeight, true);
     createFrameSetup(ctx, colourSetup, scene, sky(), depth, kWidth, kHeight);
     RenderSettings s;
-    s.heightScale = depth;
-    s.view.camera = camera;
+      s.view.camera = camera;
     s.seedFrame = seedFrame;
     auto rows = measureTechniques(ctx, debugSetup, colourSetup, s, modes, float(texels), 32.0f);
     destroyFrameSetup(ctx, colourSetup);
@@ -116,7 +115,6 @@ TEST_F(TechniqueTest, ShadingNormalMatchesCpuFrameOnPlainAndMirroredSlab) {
   const int texels = 128;
   const float depth = 0.025f;
   RenderSettings s;
-  s.heightScale = depth;
   s.tessLevel = 16.0f;
   s.view.camera = {25.0f, 60.0f, 1.0f};
   const VkRect2D all{{0, 0}, {kWidth, kHeight}};

@@ -192,23 +192,24 @@ TEST_F(ReliefDepthTest, RemadeNormalMapsMatchAFreshStart) {
   const Scene scene = makeBuiltinScene(128);
   const EnvironmentImage sky = makeSkyEnvironment();
   const auto views = viewsForMode("normal", {160, 96});
-  RenderSettings deep;
-  deep.heightScale = 0.06f;
+  constexpr float kDeep = 0.06f;
+  const RenderSettings deep;
   FrameSetup fresh, remade;
-  createFrameSetup(ctx, fresh, scene, sky, deep.heightScale, 160, 96);
+  createFrameSetup(ctx, fresh, scene, sky, kDeep, 160, 96);
   const std::vector<uint8_t> expected = renderFrame(ctx, fresh, views, deep).rgba;
   const float freshStrength = fresh.scene.normalStrength;
   destroyFrameSetup(ctx, fresh);
 
-  createFrameSetup(ctx, remade, scene, sky, RenderSettings{}.heightScale, 160, 96);
+  createFrameSetup(ctx, remade, scene, sky, kBuiltinReliefDepth, 160, 96);
   const std::vector<uint8_t> before = renderFrame(ctx, remade, views, deep).rgba;
   const auto t0 = std::chrono::steady_clock::now();
-  remakeNormalMaps(ctx, remade.scene, scene, deep.heightScale, remade.normalPass);
+  setReliefDepth(ctx, remade.scene, scene, kDeep, remade.normalPass);
   std::printf("normal maps remade in %.0f ms (compute pass %.2f ms)\n",
               std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(),
               remade.scene.normalMapMs);
   const std::vector<uint8_t> after = renderFrame(ctx, remade, views, deep).rgba;
   EXPECT_FLOAT_EQ(remade.scene.normalStrength, freshStrength);
+  EXPECT_EQ(remade.scene.reliefDepth, kDeep);
   destroyFrameSetup(ctx, remade);
   // Normal mapping reads only the normal map for relief: before, it showed the old depth's.
   EXPECT_NE(before, expected);

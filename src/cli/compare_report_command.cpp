@@ -59,7 +59,7 @@ void compareReport(CompareReportOptions o) {
   checkSizeOnDevice(ctx, width, height);
   std::vector<glm::vec3> cameras(std::begin(kReportCameras), std::end(kReportCameras));
   if (!o.render.camera.empty() || !o.render.preset.empty()) cameras = {base.view.camera};
-  if (!o.render.preset.empty() && !o.depthsGiven) o.depths = {base.heightScale};
+  if (!o.render.preset.empty() && !o.depthsGiven) o.depths = {prepared.reliefDepth};
   std::printf("against displacement at level 64, %ux%u, on %s; position in texels of the %d² height map; "
               "displacement adaptive at --edge-px %g\n",
               width, height, ctx.deviceName.c_str(), o.render.textureSize, base.edgePx);
@@ -73,7 +73,6 @@ void compareReport(CompareReportOptions o) {
     createFrameSetup(ctx, colourSetup, prepared.scene, prepared.environment, depth, width, height);
     for (glm::vec3 camera : cameras) {
       RenderSettings s = base;
-      s.heightScale = depth;
       s.view.camera = camera;
       auto rows = measureTechniques(ctx, debugSetup, colourSetup, s, modes, float(o.render.textureSize));
       std::printf("\ndepth %g, camera %g,%g,%g\n", depth, camera.x, camera.y, camera.z);
@@ -86,7 +85,6 @@ void compareReport(CompareReportOptions o) {
     }
     if (depth == o.depths.front()) {
       RenderSettings s = base;
-      s.heightScale = depth;
       std::printf("\npopping: --edge-px %g -> %g at camera 25,14,2 changes %zu pixels by more than 20/255\n",
                   s.edgePx, s.edgePx * 1.025f, poppingPixels(ctx, colourSetup, s));
     }

@@ -82,7 +82,7 @@ void addRenderOptions(CLI::App& app, RenderOptions& o) {
       ->capture_default_str()
       ->check(CLI::IsMember({"mikktspace", "average"}));
   const ViewSettings view;
-  app.add_option("--height-scale", o.settings.heightScale,
+  app.add_option("--height-scale", o.reliefDepth,
                  "Relief depth D in world units, shared by every mode (built-in scene: the slab is 4 units wide and one "
                  "texture repeat covers 1 unit; default " + angles({kBuiltinReliefDepth}) +
                      ". Models: default 2% of the model's radius)")
@@ -154,7 +154,7 @@ void resolveRenderOptions(RenderOptions& o, uint32_t& width, uint32_t& height) {
     const ViewPreset& p = viewPreset(o.preset);
     o.settings.view.camera = p.camera;
     o.settings.view.light = p.light;
-    if (!o.heightScaleGiven) o.settings.heightScale = p.reliefDepth;
+    if (!o.heightScaleGiven) o.reliefDepth = p.reliefDepth;
   }
   // Each number was range-checked as it was parsed (addRenderOptions).
   if (!o.light.empty()) o.settings.view.light = {o.light[0], o.light[1]};
@@ -197,7 +197,7 @@ PreparedScene loadScene(const RenderOptions& o, bool withEnvironment) {
   r.cameraAnglesGiven = !o.camera.empty();
   r.cameraDistanceGiven = o.camera.size() == 3;
   r.lightGiven = !o.light.empty();
-  r.reliefDepth = o.settings.heightScale;
+  r.reliefDepth = o.reliefDepth;
   r.reliefDepthGiven = o.heightScaleGiven;
   PreparedScene p = prepareScene(r);
   if (const std::optional<GltfLoadReport>& report = p.load) {
@@ -221,7 +221,6 @@ double autoHeights(const Context& ctx, PreparedScene& prepared, const RenderOpti
 RenderSettings renderSettings(const RenderOptions& o, const PreparedScene& prepared) {
   RenderSettings s = o.settings;
   s.view = prepared.view;
-  s.heightScale = prepared.reliefDepth;
   return s;
 }
 
@@ -335,7 +334,7 @@ void runRender(RenderOptions o) {
   FrameSetup setup;
   Frame frame;
   try {
-    createFrameSetup(ctx, setup, prepared.scene, std::move(gpu->environment), settings.heightScale, width, height, debug);
+    createFrameSetup(ctx, setup, prepared.scene, std::move(gpu->environment), prepared.reliefDepth, width, height, debug);
     frame = renderFrame(ctx, setup, views, settings);
   } catch (...) {
     destroyFrameSetup(ctx, setup);
@@ -356,7 +355,7 @@ void runRender(RenderOptions o) {
   double wallMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 
   std::printf("wrote %s (%ux%u, mode %s%s%s, relief depth %g", std::filesystem::absolute(o.output).string().c_str(), width,
-              height, o.mode.c_str(), debug ? ", debug " : "", debug ? o.debug.c_str() : "", settings.heightScale);
+              height, o.mode.c_str(), debug ? ", debug " : "", debug ? o.debug.c_str() : "", prepared.reliefDepth);
   if (strength > 0.0f) std::printf(", normal map strength %.1f texels/unit", strength);
   std::printf(", on %s)\n", ctx.deviceName.c_str());
   std::printf("GPU time per pass: environment (upload + prefilter) %.2f ms", envMs);

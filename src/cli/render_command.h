@@ -23,6 +23,7 @@ struct RenderOptions {
   std::string specularAa = "on";
   std::string preset;                  // a ViewPreset's name; empty: the defaults
   RenderSettings settings;
+  float reliefDepth = kBuiltinReliefDepth; // --height-scale (the built-in scene's; a model's where given)
   bool heightScaleGiven = false;
   bool modeGiven = false; // a model without heights defaults to `normal`, not `parallax`
   std::vector<float> light, camera, layers;
@@ -48,7 +49,7 @@ void checkReliefAvailable(const std::vector<View>& views, bool relief, const Ren
 // --height auto: heights from the normal maps (heightsFromNormalMaps), a depth of their own
 // unless --height-scale was given. Returns the GPU time of the solves.
 double autoHeights(const Context& ctx, PreparedScene& prepared, const RenderOptions& options);
-// The options' settings with the view and relief depth the scene was prepared with.
+// The options' settings with the view the scene was prepared with (its relief depth: prepared.reliefDepth).
 RenderSettings renderSettings(const RenderOptions& options, const PreparedScene& prepared);
 
 void runRender(RenderOptions options);

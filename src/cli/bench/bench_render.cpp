@@ -33,10 +33,10 @@ void benchRender(BenchRenderOptions o) {
   FrameSetup setup;
   ScopeExit release([&] { destroyFrameSetup(ctx, setup); }); // before the session's end, on every path
   auto t0 = std::chrono::steady_clock::now();
-  createFrameSetup(ctx, setup, prepared.scene, prepared.environment, settings.heightScale, width, height);
+  createFrameSetup(ctx, setup, prepared.scene, prepared.environment, prepared.reliefDepth, width, height);
   double setupMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   std::printf("device: %s\n%ux%u, %d frames per mode (median), texture %d², relief depth %g\n", ctx.deviceName.c_str(),
-              width, height, o.frames, o.render.textureSize, settings.heightScale);
+              width, height, o.frames, o.render.textureSize, prepared.reliefDepth);
   std::printf("once per run: scene prepared in %.0f ms wall (materials, meshes); setup %.0f ms wall (pipelines, textures, "
               "environment); normal map compute %.2f ms GPU, uploads + mips %.2f ms GPU, environment upload %.2f + "
               "prefilter %.2f ms GPU\n\n",

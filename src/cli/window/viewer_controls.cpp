@@ -76,13 +76,13 @@ void drawPanel(ViewerState& s, const PanelInfo& info) {
   RenderSettings& r = s.settings;
   // Relief depth is one value: where the normal maps are made from heights, a new depth makes
   // them again (the compute pass), so it applies when the slider is let go, to both at once.
-  if (!s.editingDepth) s.depth = r.heightScale;
+  if (!s.editingDepth) s.depth = s.reliefDepth;
   const bool moved = ImGui::SliderFloat("relief depth", &s.depth, info.depthRange[0], info.depthRange[1], "%.4f",
                                         ImGuiSliderFlags_Logarithmic);
   s.editingDepth = ImGui::IsItemActive();
   if (info.depthRemakesNormals ? ImGui::IsItemDeactivatedAfterEdit() : moved) {
-    s.remakeNormals = s.remakeNormals || (info.depthRemakesNormals && s.depth != r.heightScale);
-    r.heightScale = s.depth;
+    s.remakeNormals = s.remakeNormals || (info.depthRemakesNormals && s.depth != s.reliefDepth);
+    s.reliefDepth = s.depth;
   }
   int layers[2] = {int(r.layers.x), int(r.layers.y)};
   if (ImGui::SliderInt2("layers (steep, pom)", layers, 1, 256)) {

@@ -30,6 +30,7 @@ struct ViewerState {
   bool remakeNormals = false; // a new relief depth: the compute pass makes the normal maps again
   bool reload = false;        // new tangents: the model is loaded again
   std::string status;         // the last thing that did not work, shown in the panel
+  float reliefDepth = 0.0f;   // the scene's, world units
   float depth = 0.0f;         // the relief depth slider's value while it is dragged
   bool editingDepth = false;
 };

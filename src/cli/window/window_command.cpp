@@ -219,7 +219,7 @@ void createSlots(const Context& ctx, Viewer& v) {
 void createSceneSide(const Context& ctx, Viewer& v, const PreparedScene& prepared) {
   EnvironmentGpu environment;
   createEnvironmentGpu(ctx, environment, prepared.environment);
-  createSceneGpu(ctx, v.scene, prepared.scene, std::move(environment), v.state.settings.heightScale, v.normalPass);
+  createSceneGpu(ctx, v.scene, prepared.scene, std::move(environment), v.state.reliefDepth, v.normalPass);
   createRenderer(ctx, v.renderer, v.scene, v.swapchain.format, v.depth.format, ctx.fillModeNonSolid);
 }
 
@@ -411,14 +411,16 @@ void runLoop(const Context& ctx, Viewer& v, RenderOptions& o, PreparedScene& pre
         destroySceneSide(ctx, v);
         createSceneSide(ctx, v, prepared);
       } else {
-        remakeNormalMaps(ctx, v.scene, prepared.scene, v.state.settings.heightScale, v.normalPass);
+        setReliefDepth(ctx, v.scene, prepared.scene, v.state.reliefDepth, v.normalPass);
       }
       const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       if (v.state.reload) std::printf("tangents %s: the scene made again in %.0f ms\n", o.tangents.c_str(), ms);
       else
-        std::printf("relief depth %g: normal maps remade in %.0f ms (compute pass %.2f ms)\n", v.state.settings.heightScale,
+        std::printf("relief depth %g: normal maps remade in %.0f ms (compute pass %.2f ms)\n", v.state.reliefDepth,
                     ms, v.scene.normalMapMs);
       v.state.remakeNormals = v.state.reload = false;
+    } else if (v.state.reliefDepth != v.scene.reliefDepth) {
+      setReliefDepth(ctx, v.scene, prepared.scene, v.state.reliefDepth, v.normalPass); // no normal maps to remake
     }
 
     FrameSlot& f = v.slots[v.slot];
@@ -512,6 +514,7 @@ void runWindow(RenderOptions o, const WindowOptions& wo) {
   v.ui = !wo.noUi;
   v.state.mode = o.mode;
   v.state.settings = renderSettings(o, prepared);
+  v.state.reliefDepth = prepared.reliefDepth;
   v.state.tangents = o.tangents;
   v.info.device = ctx.deviceName;
   v.info.wireframe = ctx.fillModeNonSolid;

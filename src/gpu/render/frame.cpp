@@ -9,14 +9,14 @@
 namespace vkdemo {
 
 void createFrameSetup(const Context& ctx, FrameSetup& s, const Scene& scene, const EnvironmentImage& environment,
-                      float heightScale, uint32_t width, uint32_t height, bool debug) {
+                      float reliefDepth, uint32_t width, uint32_t height, bool debug) {
   EnvironmentGpu env;
   createEnvironmentGpu(ctx, env, environment);
-  createFrameSetup(ctx, s, scene, std::move(env), heightScale, width, height, debug);
+  createFrameSetup(ctx, s, scene, std::move(env), reliefDepth, width, height, debug);
 }
 
 void createFrameSetup(const Context& ctx, FrameSetup& s, const Scene& scene, EnvironmentGpu&& environment,
-                      float heightScale, uint32_t width, uint32_t height, bool debug) {
+                      float reliefDepth, uint32_t width, uint32_t height, bool debug) {
   EnvironmentGpu env = std::exchange(environment, EnvironmentGpu{});
   const VkFormat colorFormat = debug ? kOffscreenDebugFormat : kOffscreenColorFormat;
   {
@@ -25,7 +25,7 @@ void createFrameSetup(const Context& ctx, FrameSetup& s, const Scene& scene, Env
     createNormalMapPass(ctx, s.normalPass);
     onFailure.dismiss();
   }
-  createSceneGpu(ctx, s.scene, scene, std::move(env), heightScale, s.normalPass);
+  createSceneGpu(ctx, s.scene, scene, std::move(env), reliefDepth, s.normalPass);
   createRenderer(ctx, s.renderer, s.scene, colorFormat, s.target.depth.format);
   createGpuTimer(ctx, s.timer, 8);
 }

@@ -20,11 +20,11 @@ struct FrameSetup {
 
 // `debug`: the target holds 32-bit float measurements (--debug) instead of sRGB colour.
 void createFrameSetup(const Context& ctx, FrameSetup& setup, const Scene& scene, const EnvironmentImage& environment,
-                      float heightScale, uint32_t width, uint32_t height, bool debug = false);
+                      float reliefDepth, uint32_t width, uint32_t height, bool debug = false);
 // With the environment already prefiltered on the GPU (made while the scene loaded): `setup`
 // takes it over, and destroys it on failure too.
 void createFrameSetup(const Context& ctx, FrameSetup& setup, const Scene& scene, EnvironmentGpu&& environment,
-                      float heightScale, uint32_t width, uint32_t height, bool debug = false);
+                      float reliefDepth, uint32_t width, uint32_t height, bool debug = false);
 void destroyFrameSetup(const Context& ctx, FrameSetup& setup);
 
 // The views of a mode (kRenderModes' names): the whole target, or for `compare` the seed's figure

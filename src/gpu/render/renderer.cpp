@@ -66,11 +66,11 @@ static_assert(offsetof(shader::MaterialUniforms, metallicFactor) == 28 &&
               offsetof(shader::MaterialUniforms, heightTexCoord) == 76 && sizeof(shader::MaterialUniforms) == 80);
 static_assert(offsetof(shader::DrawConstants, worldPerUv) == 112 && sizeof(shader::DrawConstants) == 120);
 
-shader::FrameUniforms frameUniforms(const RenderSettings& s, VkExtent2D viewSize, float maxLevel) {
+shader::FrameUniforms frameUniforms(const RenderSettings& s, float reliefDepth, VkExtent2D viewSize, float maxLevel) {
   shader::FrameUniforms u{};
   u.viewProj = viewProjection(s.view, float(viewSize.width) / float(viewSize.height));
   u.cameraPos = cameraPosition(s.view);
-  u.reliefDepth = s.heightScale;
+  u.reliefDepth = reliefDepth;
   u.lightDir = directionFromAngles(s.view.light.x, s.view.light.y);
   u.minViewCosine = kMinViewCosine;
   u.lightIlluminance = glm::vec3(s.lightIntensity);
@@ -176,7 +176,8 @@ double normalsFromHeights(const Context& ctx, NormalMapPass& pass, const SceneIm
 // factors by 1), the flat normal (SPEC.md §1: exactly (128, 128, 255)) and h = 1 (no relief).
 enum DefaultTexture { kWhite, kFlatNormal, kFlatHeight, kDefaultCount };
 
-void fillScene(const Context& ctx, SceneGpu& gpu, const Scene& scene, float heightScale, NormalMapPass& normalPass) {
+void fillScene(const Context& ctx, SceneGpu& gpu, const Scene& scene, float reliefDepth, NormalMapPass& normalPass) {
+  gpu.reliefDepth = reliefDepth;
   if (scene.objects.empty()) throw std::runtime_error("the scene has nothing to draw");
   gpu.bounds = sceneBounds(scene);
 
@@ -277,7 +278,7 @@ void fillScene(const Context& ctx, SceneGpu& gpu, const Scene& scene, float heig
   // The normal map the compute pass makes from heights, with the relief depth's strength.
   auto normalFromHeight = [&](int imageIndex, float worldUnitsPerUv, double& kernelMs) -> int {
     const SceneImage& img = scene.images.at(size_t(imageIndex));
-    gpu.normalStrength = strengthFromDepth(heightScale, img.width, worldUnitsPerUv);
+    gpu.normalStrength = strengthFromDepth(reliefDepth, img.width, worldUnitsPerUv);
     auto* dst = static_cast<uint8_t*>(newTexture(uint32_t(img.width), uint32_t(img.height), VK_FORMAT_R8G8B8A8_UNORM,
                                                  size_t(img.width) * size_t(img.height) * 4, MipContent::NormalMap));
     kernelMs += normalsFromHeights(ctx, normalPass, img, gpu.normalStrength, dst);
@@ -445,21 +446,22 @@ uint32_t patchesPerDraw(float maxLevel) {
 }
 
 void createSceneGpu(const Context& ctx, SceneGpu& gpu, const Scene& scene, EnvironmentGpu&& environment,
-                    float heightScale, NormalMapPass& normalPass) {
+                    float reliefDepth, NormalMapPass& normalPass) {
   gpu.environment = std::exchange(environment, EnvironmentGpu{}); // owned by gpu from here, errors included
   ScopeExit onFailure([&] { destroySceneGpu(ctx, gpu); }); // every destroy below accepts what was never created
-  fillScene(ctx, gpu, scene, heightScale, normalPass);
+  fillScene(ctx, gpu, scene, reliefDepth, normalPass);
   onFailure.dismiss();
 }
 
-void remakeNormalMaps(const Context& ctx, SceneGpu& gpu, const Scene& scene, float heightScale, NormalMapPass& normalPass) {
+void setReliefDepth(const Context& ctx, SceneGpu& gpu, const Scene& scene, float reliefDepth, NormalMapPass& normalPass) {
+  gpu.reliefDepth = reliefDepth;
   if (gpu.heightNormals.empty()) return;
   SceneStaging stage{ctx};
   double kernelMs = 0.0;
   uint32_t levels = 0;
   for (const SceneGpu::HeightNormals& made : gpu.heightNormals) {
     const SceneImage& img = scene.images.at(size_t(made.image));
-    gpu.normalStrength = strengthFromDepth(heightScale, img.width, made.worldPerUv);
+    gpu.normalStrength = strengthFromDepth(reliefDepth, img.width, made.worldPerUv);
     Buffer& b = stage.add(size_t(img.width) * size_t(img.height) * 4);
     kernelMs += normalsFromHeights(ctx, normalPass, img, gpu.normalStrength, static_cast<uint8_t*>(b.mapped));
     flushBuffer(ctx, b);
@@ -713,7 +715,7 @@ void recordViews(VkCommandBuffer cmd, const Context& ctx, Renderer& r, const Sce
                              : float(ctx.properties.limits.maxTessellationGenerationLevel);
   RenderSettings clamped = settings;
   if (clamped.tessLevel > 0.0f) clamped.tessLevel = maxLevel;
-  auto uniforms = frameUniforms(clamped, views[0].rect.extent, maxLevel);
+  auto uniforms = frameUniforms(clamped, scene.reliefDepth, views[0].rect.extent, maxLevel);
   std::memcpy(r.uniforms[slot].mapped, &uniforms, sizeof(uniforms));
   flushBuffer(ctx, r.uniforms[slot]);
 

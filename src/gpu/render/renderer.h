@@ -28,9 +28,9 @@ enum class DebugChannel { None, Normal, GeometryNormal, Tangent, Bitangent, Uv, 
 constexpr int kDebugChannelCount = 9;
 const char* toString(DebugChannel channel);
 
+// How a frame is drawn. The relief depth is the scene's (SceneGpu::reliefDepth): the normal maps
+// made from heights depend on it.
 struct RenderSettings {
-  // Relief depth D in world units, shared by every mode.
-  float heightScale = kBuiltinReliefDepth;
   glm::vec2 layers{8.0f, 48.0f};    // steep / pom: min, max layers (by view angle)
   bool shadows = false;             // pom self-shadowing
   float tessLevel = 0.0f;           // displacement: fixed level, 0 = adaptive
@@ -76,6 +76,7 @@ struct SceneGpu {
   EnvironmentGpu environment;
   Bounds bounds;
   bool hasRelief = false;       // every drawn material has heights
+  float reliefDepth = 0.0f;     // D in world units, shared by every mode (createSceneGpu, setReliefDepth)
   float normalStrength = 0.0f;  // S of normal maps made from heights (SPEC.md §1), 0 if none was made
   double normalMapMs = 0.0;     // GPU time of the compute pass that made them
   // The normal maps made from heights: which texture, from which height image, at what world
@@ -91,14 +92,14 @@ struct SceneGpu {
 // Uploads meshes and textures, and takes over the environment (prefiltered on the GPU already,
 // possibly while the scene loaded): `gpu` destroys it with the rest, on failure too. Normal maps
 // of materials with `normalFromHeight` are computed from their heights by the compute shader,
-// with the strength that the relief depth `heightScale` implies (S = D · texels / worldPerUv).
+// with the strength that the relief depth `reliefDepth` implies (S = D · texels / worldPerUv).
 void createSceneGpu(const Context& ctx, SceneGpu& gpu, const Scene& scene, EnvironmentGpu&& environment,
-                    float heightScale, NormalMapPass& normalPass);
+                    float reliefDepth, NormalMapPass& normalPass);
 void destroySceneGpu(const Context& ctx, SceneGpu& gpu);
-// A new relief depth: the compute pass makes the normal maps from heights again, with the
-// strength it implies, into the same textures (mips included), so depth and strength agree.
-// Call with no frame in flight that samples them.
-void remakeNormalMaps(const Context& ctx, SceneGpu& gpu, const Scene& scene, float heightScale, NormalMapPass& normalPass);
+// A new relief depth, drawn from the next frame on. Normal maps made from heights are made again
+// by the compute pass with the strength it implies, into the same textures (mips included), so
+// depth and strength agree: where there are any, call with no frame in flight that samples them.
+void setReliefDepth(const Context& ctx, SceneGpu& gpu, const Scene& scene, float reliefDepth, NormalMapPass& normalPass);
 
 struct Renderer {
   VkDescriptorSetLayout frameLayout = VK_NULL_HANDLE;
