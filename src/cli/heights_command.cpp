@@ -59,22 +59,17 @@ void writeHeights(const std::string& path, int width, int height, const float* u
 // once the decoder knows the size, the solve (whose mapped f the decoder writes into), then the
 // compiled pipelines.
 struct GpuReady {
+  explicit GpuReady(const DeviceOptions& device) : session(device, false) {}
   GpuSession session;
   HeightsPass pass;
   HeightsSolve solve;
-  explicit GpuReady(const DeviceOptions& device) : session(device, false) { createHeightsPass(session.ctx(), pass); }
-  ~GpuReady() {
-    if (pass.layout == VK_NULL_HANDLE) return; // finished
-    destroyHeightsSolve(session.ctx(), pass, solve);
-    destroyHeightsPass(session.ctx(), pass);
-  }
-  // Destroys everything, then reports validation errors (GpuSession::finish).
-  void finish() {
-    destroyHeightsSolve(session.ctx(), pass, solve);
-    destroyHeightsPass(session.ctx(), pass);
-    session.finish();
-  }
 };
+
+// The pass and the solve (the session ends with its owner).
+void destroyGpuReady(GpuReady& ready) {
+  destroyHeightsSolve(ready.session.ctx(), ready.pass, ready.solve);
+  destroyHeightsPass(ready.session.ctx(), ready.pass);
+}
 
 // The device's limit, said of the input that meets it.
 InputError withCpuHint(const std::string& input, const DeviceLimitError& e) {
@@ -97,8 +92,12 @@ HeightsTimes runHeights(const HeightsOptions& o, bool quiet) {
   if (!o.cpu)
     gpu = std::async(std::launch::async, [&, sized = size->get_future()]() mutable {
       std::unique_ptr<GpuReady> ready;
+      ScopeExit releaseOnFailure([&] {
+        if (ready) destroyGpuReady(*ready);
+      });
       try {
         ready = std::make_unique<GpuReady>(o.device);
+        createHeightsPass(ready->session.ctx(), ready->pass);
         const auto [w, h] = sized.get();
         createHeightsSolve(ready->session.ctx(), ready->pass, ready->solve, w, h, o.wrap);
         mappedF.set_value(static_cast<float*>(ready->solve.f.mapped));
@@ -107,8 +106,19 @@ HeightsTimes runHeights(const HeightsOptions& o, bool quiet) {
         throw;
       }
       warmHeightsPipelines(ready->session.ctx(), ready->pass, o.wrap);
+      releaseOnFailure.dismiss();
       return ready;
     });
+  // What the thread made, where this thread fails after handing it the size (a band of the image
+  // damaged): released before its session ends.
+  ScopeExit releaseUnclaimed([&] {
+    if (!gpu.valid()) return;
+    try {
+      destroyGpuReady(*gpu.get());
+    } catch (...) {
+      // the thread failed too, and released what it made
+    }
+  });
   ScopeExit unblock([&] { size.reset(); }); // before `gpu` waits for its thread
   std::function<float*(int, int)> destination;
   if (!o.cpu)
@@ -146,11 +156,14 @@ HeightsTimes runHeights(const HeightsOptions& o, bool quiet) {
     times.solveMs = times.solveWallMs;
   } else {
     std::unique_ptr<GpuReady> ready = gpu.get();
-    HeightsStats stats;
-    solveHeightsGpu(ready->session.ctx(), ready->pass, ready->solve, write, &stats);
-    times.solveMs = stats.solveMs;
-    times.uploadMs = stats.uploadMs;
-    ready->finish();
+    {
+      ScopeExit releaseGpu([&] { destroyGpuReady(*ready); });
+      HeightsStats stats;
+      solveHeightsGpu(ready->session.ctx(), ready->pass, ready->solve, write, &stats);
+      times.solveMs = stats.solveMs;
+      times.uploadMs = stats.uploadMs;
+    }
+    ready->session.finish();
   }
   times.totalMs = msBetween(start, Clock::now());
 

@@ -2,6 +2,7 @@
 
 #include "cli/commands.h"
 #include "cli/option_checks.h"
+#include "core/io/scope_exit.h"
 #include "core/maps/filter_choice.h"
 #include "gpu/passes/normalmap_pass.h"
 
@@ -94,22 +95,20 @@ NormalsTimes runNormals(const NormalsOptions& o, bool quiet) {
     }
   } else {
     GpuSession session(o.device, false);
-    NormalMapPass pass;
-    createNormalMapPass(session.ctx(), pass);
-    try {
-      auto stats = computeNormalMapGpu(session.ctx(), pass, field, settings, encoding, sink);
-      times.kernelMs = stats.kernelMs;
-      times.uploadMs = stats.uploadMs;
-      times.downloadMs = stats.invalidateMs;
-      times.bands = stats.bands;
-    } catch (const InputError& e) { // what the image asks of the device, about the image
-      destroyNormalMapPass(session.ctx(), pass);
-      throw InputError(o.input + ": " + e.what());
-    } catch (...) {
-      destroyNormalMapPass(session.ctx(), pass);
-      throw;
+    {
+      NormalMapPass pass;
+      ScopeExit releasePass([&] { destroyNormalMapPass(session.ctx(), pass); });
+      createNormalMapPass(session.ctx(), pass);
+      try {
+        auto stats = computeNormalMapGpu(session.ctx(), pass, field, settings, encoding, sink);
+        times.kernelMs = stats.kernelMs;
+        times.uploadMs = stats.uploadMs;
+        times.downloadMs = stats.invalidateMs;
+        times.bands = stats.bands;
+      } catch (const InputError& e) { // what the image asks of the device, about the image
+        throw InputError(o.input + ": " + e.what());
+      }
     }
-    destroyNormalMapPass(session.ctx(), pass);
     session.finish();
   }
   times.computeWallMs = msBetween(computeStart, Clock::now()) - times.encodeMs;

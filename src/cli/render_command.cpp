@@ -2,6 +2,7 @@
 
 #include "cli/option_checks.h"
 #include "core/io/output_file.h"
+#include "core/io/scope_exit.h"
 #include "gpu/render/frame.h"
 
 #include <OpenImageIO/imagebuf.h>
@@ -296,14 +297,11 @@ void writeMeasurement(const std::string& path, int width, int height, const std:
 
 } // namespace
 
-// The session and, until createFrameSetup takes it over, the environment on the GPU.
+// The device and the prefiltered environment, made on a second thread while the model loads.
 struct GpuStart {
   GpuStart(const DeviceOptions& device, bool tessellation) : session(device, tessellation) {}
-  ~GpuStart() {
-    if (environment.source.image != VK_NULL_HANDLE) destroyEnvironmentGpu(session.ctx(), environment); // not handed over
-  }
   GpuSession session;
-  EnvironmentGpu environment;
+  EnvironmentGpu environment; // until createFrameSetup takes it over
 };
 
 void runRender(RenderOptions o) {
@@ -319,11 +317,24 @@ void runRender(RenderOptions o) {
         createEnvironmentGpu(ready->session.ctx(), ready->environment, environmentImage(file));
         return ready;
       });
+  std::unique_ptr<GpuStart> gpu;
+  // The environment on every path where createFrameSetup did not take it over, also when the
+  // model fails while the device is being made: before the session ends, so nothing outlives it.
+  ScopeExit releaseEnvironment([&] {
+    if (!gpu && gpuStart.valid()) {
+      try {
+        gpu = gpuStart.get();
+      } catch (...) {
+        return; // the device failed too: nothing was made
+      }
+    }
+    if (gpu && gpu->environment.source.image != VK_NULL_HANDLE) destroyEnvironmentGpu(gpu->session.ctx(), gpu->environment);
+  });
   PreparedScene prepared = loadScene(o, false);
   const bool relief = sceneHasRelief(prepared.scene, o);
   auto views = viewsForMode(o.mode, {width, height}, relief);
   checkReliefAvailable(views, relief, o);
-  std::unique_ptr<GpuStart> gpu = gpuStart.get();
+  gpu = gpuStart.get();
   GpuSession& session = gpu->session;
   Context& ctx = session.ctx();
   checkSizeOnDevice(ctx, width, height);
@@ -331,19 +342,20 @@ void runRender(RenderOptions o) {
   const RenderSettings settings = renderSettings(o, prepared);
 
   const bool debug = settings.debug != DebugChannel::None;
-  FrameSetup setup;
   Frame frame;
-  try {
+  double normalMs = 0.0, uploadMs = 0.0, envMs = 0.0;
+  float strength = 0.0f;
+  {
+    FrameSetup setup;
+    ScopeExit releaseSetup([&] { destroyFrameSetup(ctx, setup); });
     createFrameSetup(ctx, setup, prepared.scene, std::move(gpu->environment), prepared.reliefDepth, width, height, debug);
     frame = renderFrame(ctx, setup, views, settings);
-  } catch (...) {
-    destroyFrameSetup(ctx, setup);
-    throw;
+    const SceneGpu& sg = setup.scene;
+    normalMs = sg.normalMapMs;
+    uploadMs = sg.uploadMs;
+    envMs = sg.environment.uploadMs + sg.environment.prefilterMs;
+    strength = sg.normalStrength;
   }
-  const SceneGpu& sg = setup.scene;
-  double normalMs = sg.normalMapMs, uploadMs = sg.uploadMs, envMs = sg.environment.uploadMs + sg.environment.prefilterMs;
-  float strength = sg.normalStrength;
-  destroyFrameSetup(ctx, setup);
   session.finish();
 
   if (debug) {

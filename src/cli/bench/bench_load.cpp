@@ -3,7 +3,8 @@
 // the whole command as a user runs it. For Avocado and a ~1M-triangle sphere the benchmark writes.
 #include "cli/bench/bench_util.h"
 #include "cli/bench/bench_commands.h"
-#include "cli/render_command.h"
+#include "cli/session.h"
+#include "core/io/scope_exit.h"
 #include "core/gltf/gltf_loader.h"
 #include "gpu/render/frame.h"
 
@@ -43,22 +44,22 @@ void benchModel(const std::string& path, const BenchLoadOptions& o, Context& ctx
     load.push_back(msSince(t0));
     triangles = report.triangles;
     last = report;
-    RenderOptions ro;
-    ro.model = path;
-    ro.mode = "normal";
+    RenderSettings settings;
     const Bounds b = sceneBounds(scene);
-    ro.settings.view.camera = {30.0f, 20.0f, 0.0f};
-    frameBounds(ro.settings.view, b.center(), b.radius(), 0.0f);
+    settings.view.camera = {30.0f, 20.0f, 0.0f};
+    frameBounds(settings.view, b.center(), b.radius(), 0.0f);
     EnvironmentImage sky = makeSkyEnvironment();
-    FrameSetup setup;
-    auto t1 = Clock::now();
-    createFrameSetup(ctx, setup, scene, sky, 0.01f, 1280, 720);
-    upload.push_back(msSince(t1));
-    env.push_back(setup.scene.environment.uploadMs + setup.scene.environment.prefilterMs);
-    auto t2 = Clock::now();
-    renderFrame(ctx, setup, {View{RenderMode::Normal, {{0, 0}, {1280, 720}}}}, ro.settings);
-    frame.push_back(msSince(t2));
-    destroyFrameSetup(ctx, setup);
+    {
+      FrameSetup setup;
+      ScopeExit releaseSetup([&] { destroyFrameSetup(ctx, setup); });
+      auto t1 = Clock::now();
+      createFrameSetup(ctx, setup, scene, sky, 0.01f, 1280, 720);
+      upload.push_back(msSince(t1));
+      env.push_back(setup.scene.environment.uploadMs + setup.scene.environment.prefilterMs);
+      auto t2 = Clock::now();
+      renderFrame(ctx, setup, {View{RenderMode::Normal, {{0, 0}, {1280, 720}}}}, settings);
+      frame.push_back(msSince(t2));
+    }
     whole.push_back(timeCommand({"vkdemo", "--model", path, "--mode", "normal", "-o", outDir + "/bench-load.png"}));
   }
   std::printf("%-34s %9zu %8.0f %8.0f %8.0f %8.0f %9.0f %9.0f %10.0f\n", std::filesystem::path(path).filename().c_str(),
@@ -71,6 +72,7 @@ void benchLoad(const BenchLoadOptions& o) {
   Context& ctx = session.ctx();
   const std::string dir = (std::filesystem::temp_directory_path() / ("vkdemo-bench-load-" + std::to_string(getpid()))).string();
   std::filesystem::create_directories(dir);
+  ScopeExit removeDir([&] { std::filesystem::remove_all(dir); });
   std::vector<std::string> models;
   if (!o.model.empty()) {
     models.push_back(o.model);
@@ -88,13 +90,7 @@ void benchLoad(const BenchLoadOptions& o) {
   std::printf("device: %s; median of %d runs; 1280x720, mode normal\n\n", ctx.deviceName.c_str(), o.runs);
   std::printf("%-34s %9s %8s %8s %8s %8s %9s %9s %10s\n", "model", "triangles", "load ms", "images", "tangents", "setup",
               "env GPU", "frame ms", "command ms");
-  try {
-    for (const std::string& m : models) benchModel(m, o, ctx, dir);
-  } catch (...) {
-    std::filesystem::remove_all(dir);
-    throw;
-  }
-  std::filesystem::remove_all(dir);
+  for (const std::string& m : models) benchModel(m, o, ctx, dir);
   std::printf("\nload: parse + images + meshes + tangents; setup: GPU uploads, mips, environment, pipelines (wall); "
               "command: the whole `vkdemo --model M --mode normal` from fork to exit (goal for 1M triangles: <= 2000 ms)\n");
   session.finish();

@@ -4,6 +4,7 @@
 #include "cli/window/viewer_controls.h"
 #include "core/maps/height_image.h"
 #include "core/io/output_file.h"
+#include "core/io/scope_exit.h"
 #include "gpu/render/frame.h"
 #include "gpu/window/overlay.h"
 #include "gpu/window/swapchain.h"
@@ -526,7 +527,11 @@ void runWindow(RenderOptions o, const WindowOptions& wo) {
   const float radius = sceneBounds(prepared.scene).radius();
   v.info.depthRange[0] = 1e-3f * radius;
   v.info.depthRange[1] = 0.25f * radius;
-  try {
+  {
+    ScopeExit releaseViewer([&] {
+      destroyViewer(ctx, v);
+      if (v.window) glfwDestroyWindow(v.window);
+    });
     glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);
     v.window = glfwCreateWindow(int(width), int(height), "vkdemo", nullptr, nullptr);
     if (!v.window) throw std::runtime_error("--window: cannot open a window (" + lastGlfwError + ")");
@@ -544,13 +549,7 @@ void runWindow(RenderOptions o, const WindowOptions& wo) {
     createSlots(ctx, v);
     if (v.ui) createOverlay(ctx, v.overlay, v.window, v.swapchain, kFramesInFlight);
     runLoop(ctx, v, o, prepared, wo);
-  } catch (...) {
-    destroyViewer(ctx, v);
-    if (v.window) glfwDestroyWindow(v.window);
-    throw;
   }
-  destroyViewer(ctx, v);
-  glfwDestroyWindow(v.window);
   session.finish();
 }
 

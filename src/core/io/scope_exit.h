@@ -1,6 +1,8 @@
-// The one cleanup idiom for what has no owner of its own (Vulkan handles, create/destroy pairs):
-// a guard declared before the first thing is made, which releases it when the scope ends, by
-// return or by exception, so that an error part-way releases exactly what the normal path does.
+// How GPU objects are owned: each is a plain struct with a createX/destroyX pair (destroyX takes
+// one never or partly made), and the scope that makes one releases it with a ScopeExit declared
+// before it is made, so that an error part-way releases exactly what the normal path does. Where
+// a release must come before something else (the device's end: GpuSession::finish), the objects
+// live in a block that closes first. Only the session itself has a destructor.
 #pragma once
 #include <utility>
 

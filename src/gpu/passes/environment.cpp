@@ -15,9 +15,8 @@ constexpr uint32_t kPrefilterSamples = 96;
 constexpr uint32_t kLutSamples = 256;
 constexpr uint32_t kIrradianceSourceWidth = 64; // the source level the irradiance integrates over
 
-// What the prefilter passes need only while they run; released on every path.
+// What the prefilter passes need only while they run.
 struct PrefilterScratch {
-  const Context& ctx;
   Buffer staging;
   VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
   VkPipelineLayout layout = VK_NULL_HANDLE;
@@ -25,16 +24,18 @@ struct PrefilterScratch {
   VkDescriptorPool pool = VK_NULL_HANDLE;
   std::vector<VkImageView> views;
   GpuTimer timer;
-  ~PrefilterScratch() {
-    destroyGpuTimer(ctx, timer);
-    for (VkImageView v : views) vkDestroyImageView(ctx.device, v, nullptr);
-    vkDestroyDescriptorPool(ctx.device, pool, nullptr);
-    for (VkPipeline p : {prefilter, irradiance, lut}) vkDestroyPipeline(ctx.device, p, nullptr);
-    vkDestroyPipelineLayout(ctx.device, layout, nullptr);
-    vkDestroyDescriptorSetLayout(ctx.device, setLayout, nullptr);
-    destroyBuffer(ctx, staging);
-  }
 };
+
+void destroyPrefilterScratch(const Context& ctx, PrefilterScratch& s) {
+  destroyGpuTimer(ctx, s.timer);
+  for (VkImageView v : s.views) vkDestroyImageView(ctx.device, v, nullptr);
+  vkDestroyDescriptorPool(ctx.device, s.pool, nullptr);
+  for (VkPipeline p : {s.prefilter, s.irradiance, s.lut}) vkDestroyPipeline(ctx.device, p, nullptr);
+  vkDestroyPipelineLayout(ctx.device, s.layout, nullptr);
+  vkDestroyDescriptorSetLayout(ctx.device, s.setLayout, nullptr);
+  destroyBuffer(ctx, s.staging);
+  s = {};
+}
 
 VkPipeline pipelineFor(const Context& ctx, const char* shader, VkPipelineLayout layout) {
   VkShaderModule module = loadShader(ctx, shader);
@@ -65,7 +66,8 @@ void fill(const Context& ctx, EnvironmentGpu& env, const EnvironmentImage& image
   sampler.maxLod = 0.0f;
   VK_CHECK(vkCreateSampler(ctx.device, &sampler, nullptr, &env.lut));
 
-  PrefilterScratch s{ctx};
+  PrefilterScratch s;
+  ScopeExit releaseScratch([&] { destroyPrefilterScratch(ctx, s); });
   createBuffer(ctx, s.staging, size_t(w) * h * 8, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUse::Upload);
   auto* half = static_cast<uint16_t*>(s.staging.mapped);
   for (size_t i = 0; i < image.rgba.size(); ++i) half[i] = uint16_t(glm::packHalf1x16(image.rgba[i]));

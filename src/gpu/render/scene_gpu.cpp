@@ -81,21 +81,23 @@ VkSampler createSampler(const Context& ctx, const SceneSampler& s) {
 
 // What createSceneGpu needs only while it uploads; released on every path, errors included.
 struct SceneStaging {
-  const Context& ctx;
   std::vector<Buffer> buffers;
   GpuTimer timer;
   MipGenerator mips;
-  ~SceneStaging() {
-    destroyMipGenerator(ctx, mips);
-    destroyGpuTimer(ctx, timer);
-    for (Buffer& b : buffers) destroyBuffer(ctx, b);
-  }
-  Buffer& add(size_t bytes) {
-    buffers.emplace_back();
-    createBuffer(ctx, buffers.back(), bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUse::Upload);
-    return buffers.back();
-  }
 };
+
+Buffer& addStagingBuffer(const Context& ctx, SceneStaging& stage, size_t bytes) {
+  stage.buffers.emplace_back();
+  createBuffer(ctx, stage.buffers.back(), bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUse::Upload);
+  return stage.buffers.back();
+}
+
+void destroySceneStaging(const Context& ctx, SceneStaging& stage) {
+  destroyMipGenerator(ctx, stage.mips);
+  destroyGpuTimer(ctx, stage.timer);
+  for (Buffer& b : stage.buffers) destroyBuffer(ctx, b);
+  stage.buffers.clear();
+}
 
 // A texture to make: which image, how its texels are read, and how its mips are made.
 struct TextureKey {
@@ -150,7 +152,8 @@ void fillScene(const Context& ctx, SceneGpu& gpu, const Scene& scene, float reli
     gpu.meshes.push_back(m);
   }
 
-  SceneStaging stage{ctx};
+  SceneStaging stage;
+  ScopeExit releaseStage([&] { destroySceneStaging(ctx, stage); });
   const VkImageUsageFlags usage =
       VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
   const VkFormat heightFormat = heightTextureFormat(ctx);
@@ -166,7 +169,7 @@ void fillScene(const Context& ctx, SceneGpu& gpu, const Scene& scene, float reli
     gpu.textures.emplace_back();
     createImage(ctx, gpu.textures.back(), w, h, format, usage | mipImageUsage(ctx, format), mipLevelsFor(w, h),
                 mipImageFlags(ctx, format));
-    Buffer& b = stage.add(bytes);
+    Buffer& b = addStagingBuffer(ctx, stage, bytes);
     uploads.push_back({gpu.textures.size() - 1, stage.buffers.size() - 1, content});
     return b.mapped;
   };
@@ -383,13 +386,14 @@ void createSceneGpu(const Context& ctx, SceneGpu& gpu, const Scene& scene, Envir
 void setReliefDepth(const Context& ctx, SceneGpu& gpu, const Scene& scene, float reliefDepth, NormalMapPass& normalPass) {
   gpu.reliefDepth = reliefDepth;
   if (gpu.heightNormals.empty()) return;
-  SceneStaging stage{ctx};
+  SceneStaging stage;
+  ScopeExit releaseStage([&] { destroySceneStaging(ctx, stage); });
   double kernelMs = 0.0;
   uint32_t levels = 0;
   for (const SceneGpu::HeightNormals& made : gpu.heightNormals) {
     const SceneImage& img = scene.images.at(size_t(made.image));
     gpu.normalStrength = strengthFromDepth(reliefDepth, img.width, made.worldPerUv);
-    Buffer& b = stage.add(size_t(img.width) * size_t(img.height) * 4);
+    Buffer& b = addStagingBuffer(ctx, stage, size_t(img.width) * size_t(img.height) * 4);
     kernelMs += normalsFromHeights(ctx, normalPass, img, gpu.normalStrength, static_cast<uint8_t*>(b.mapped));
     flushBuffer(ctx, b);
     levels += gpu.textures[size_t(made.texture)].mipLevels - 1;

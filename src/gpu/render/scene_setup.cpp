@@ -1,5 +1,6 @@
 #include "gpu/render/scene_setup.h"
 
+#include "core/io/scope_exit.h"
 #include "core/maps/height_image.h"
 #include "core/scene/builtin_scene.h"
 #include "gpu/passes/heights_pass.h"
@@ -75,10 +76,11 @@ bool sceneHasRelief(const Scene& scene, bool autoHeights) {
 double heightsFromNormalMaps(const Context& ctx, PreparedScene& prepared, bool keepDepth) {
   Scene& scene = prepared.scene;
   HeightsPass pass;
+  ScopeExit releasePass([&] { destroyHeightsPass(ctx, pass); });
   createHeightsPass(ctx, pass);
   double ms = 0.0, depth = 0.0;
   std::map<int, int> made; // normal image → height image
-  try {
+  {
     for (size_t mi = 0; mi < scene.materials.size(); ++mi) {
       SceneMaterial& m = scene.materials[mi];
       if (!m.normal.present()) continue;
@@ -118,11 +120,7 @@ double heightsFromNormalMaps(const Context& ctx, PreparedScene& prepared, bool k
       m.height = m.normal;
       m.height.image = it->second;
     }
-  } catch (...) {
-    destroyHeightsPass(ctx, pass);
-    throw;
   }
-  destroyHeightsPass(ctx, pass);
   if (!keepDepth && depth > 0.0) prepared.reliefDepth = float(depth);
   return ms;
 }
