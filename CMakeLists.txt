@@ -37,7 +37,7 @@ find_package(ZLIB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(TinyGLTF REQUIRED)
-# JSON for rewriting glTF files (src/core/gltf/gltf_tangents.cpp) and comparing them in the tests.
+# JSON for writing glTF files (src/core/gltf/gltf_writer.cpp) and comparing them in the tests.
 find_package(nlohmann_json 3 REQUIRED)
 # Embree 3 casts the bake's rays (src/core/bake/bake.cpp).
 find_package(embree 3 REQUIRED)

@@ -73,7 +73,7 @@ else()
     PngDecoder PngEncoder OutputFileTest TemporaryNames OutputNames DecodeLimitsTest Signals # io
     Tangents Both/TangentMethods Shapes                                  # meshes and tangent frames
     NormalsCpu HeightsCpu Material ReliefDepthTest                       # maps, material, scene
-    GltfLoad TangentsGltf                                                # glTF
+    GltfLoad GltfWriter TangentsGltf                                     # glTF
     BakeRaster BakeFrame BakePadding BakeFlat BakeCurved                 # baking
     VkCheck GpuErrors PipelineCache PipelineCacheGpu RenderDraws RenderModes RenderGoldens
     LightingTest SpecularAaTest                                          # gpu and rendering

@@ -5,6 +5,7 @@
 // JSON, independently of vkdemo's own glTF writer.
 #include "core/gltf/gltf_loader.h"
 #include "core/gltf/gltf_tangents.h"
+#include "core/gltf/gltf_writer.h"
 #include "core/io/output_file.h"
 #include "core/io/image_io.h"
 #include "process_util.h"

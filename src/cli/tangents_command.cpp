@@ -4,6 +4,7 @@
 #include "cli/commands.h"
 #include "cli/option_checks.h"
 #include "core/gltf/gltf_tangents.h"
+#include "core/gltf/gltf_writer.h"
 #include "core/io/image_io.h"
 
 #include <chrono>

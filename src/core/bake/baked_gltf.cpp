@@ -1,7 +1,7 @@
 #include "core/bake/baked_gltf.h"
 
 #include "core/gltf/gltf_loader.h"
-#include "core/gltf/gltf_tangents.h"
+#include "core/gltf/gltf_writer.h"
 #include "core/io/image_io.h"
 
 #include <tiny_gltf.h>

@@ -1,8 +1,7 @@
-// glTF files rewritten with tangent frames (`vkdemo tangents`; the baker's --gltf output): read
-// into a tinygltf::Model, TANGENT added to the triangle primitives, written back as .glb or
-// .gltf + .bin with everything else as it was.
+// glTF files rewritten with tangent frames (`vkdemo tangents`): read into a tinygltf::Model,
+// TANGENT added to the triangle primitives, written back by writeGltfModel
+// (core/gltf/gltf_writer.h) with everything else as it was.
 #pragma once
-#include "core/io/output_file.h"
 #include "core/mesh/tangents.h"
 
 #include <tiny_gltf.h>
@@ -35,26 +34,10 @@ struct GltfTangentReport {
 // WEIGHTS_n, custom _ATTRIBUTES, morph targets; a target's TANGENT is dropped with the frames
 // it moved). Strips and fans become triangle lists (their corner order is no longer one chain
 // once vertices split). The new data goes to a buffer appended to the model; old accessors
-// nothing uses any more are dropped by writeGltfModel.
+// nothing uses any more are dropped by writeGltfModel (core/gltf/gltf_writer.h).
 // Tangents follow the texture coordinates of the primitive's normal texture (TEXCOORD_0 unless
 // it says otherwise). `file` names the model in messages; bad data is an InputError.
 GltfTangentReport addTangents(tinygltf::Model& model, TangentMethod method, bool force, const std::string& file,
                               uint64_t maxBytes = 0);
-
-// Writes `model` to `path`: .glb (one file), or .gltf with its buffer beside it as NAME.bin, or
-// NAME.1.bin, NAME.2.bin ... where that name is taken: the first that is no file yet. Buffers
-// are packed into one, without accessors and buffer views no part of the file refers to; images
-// must be in buffer views (readGltfModel puts them there). Written under temporary names and
-// renamed into place when complete (core/io/output_file.h): a .gltf's new .bin first, then the
-// .gltf, then the .bin that the replaced NAME.gltf used (one of those names, beside it) removed,
-// so that the pair on disk always loads. Throws InputError naming the file: an extension other
-// than .glb or .gltf, a folder that does not exist, a failed write, or an extension (Draco,
-// meshopt, GPU instancing) whose references into the buffers vkdemo cannot rewrite.
-void writeGltfModel(tinygltf::Model& model, const std::string& path);
-// The same files, complete under their temporary names, added to `outputs` to be published with
-// the caller's other files.
-void writeGltfModel(tinygltf::Model& model, const std::string& path, OutputSet& outputs);
-// The checks of writeGltfModel that need no model (extension, folder), to fail before any work.
-void checkGltfOutputPath(const std::string& path);
 
 } // namespace vkdemo

@@ -13,6 +13,7 @@
 #include "core/bake/bake.h"
 #include "core/gltf/gltf_loader.h"
 #include "core/gltf/gltf_tangents.h"
+#include "core/gltf/gltf_writer.h"
 #include "core/io/image_io.h"
 #include "core/io/output_file.h"
 
