@@ -5,9 +5,8 @@
 #include "cli/bench/bench_commands.h"
 #include "cli/render_command.h"
 #include "core/gltf/gltf_loader.h"
+#include "core/gltf/gltf_writer.h"
 #include "gpu/render/frame.h"
-
-#include <tiny_gltf.h>
 
 #include <chrono>
 #include <cmath>
@@ -103,80 +102,34 @@ void benchLoad(const BenchLoadOptions& o) {
 } // namespace
 
 // A UV sphere of segments × rings (2·segments·(rings − 1) triangles) with NORMAL and TEXCOORD_0
-// and no TANGENT, so loading it computes tangents, written as .glb with tinygltf.
+// and no TANGENT, so loading it computes tangents, written as .glb.
 void writeSphere(const std::string& path, int segments, int rings) {
-  std::vector<float> pos, nrm, uv;
+  Mesh sphere;
+  sphere.vertices.reserve(size_t(rings + 1) * size_t(segments + 1));
   for (int r = 0; r <= rings; ++r)
     for (int s = 0; s <= segments; ++s) {
       const double theta = M_PI * r / rings, phi = 2.0 * M_PI * s / segments;
-      const float x = float(std::sin(theta) * std::cos(phi)), y = float(std::cos(theta)), z = float(-std::sin(theta) * std::sin(phi));
-      pos.insert(pos.end(), {x, y, z});
-      nrm.insert(nrm.end(), {x, y, z});
-      uv.insert(uv.end(), {float(s) / float(segments), float(r) / float(rings)});
+      Vertex v{};
+      v.position = glm::vec3(std::sin(theta) * std::cos(phi), std::cos(theta), -std::sin(theta) * std::sin(phi));
+      v.normal = v.position;
+      v.uv = glm::vec2(float(s) / float(segments), float(r) / float(rings));
+      sphere.vertices.push_back(v);
     }
-  std::vector<uint32_t> idx;
   const uint32_t row = uint32_t(segments + 1);
   for (uint32_t r = 0; r < uint32_t(rings); ++r)
     for (uint32_t s = 0; s < uint32_t(segments); ++s) {
       const uint32_t a = r * row + s, b = a + row;
-      if (r != 0) idx.insert(idx.end(), {a, b, a + 1});                     // not at the north pole
-      if (r + 1 != uint32_t(rings)) idx.insert(idx.end(), {a + 1, b, b + 1}); // nor at the south pole
+      if (r != 0) sphere.indices.insert(sphere.indices.end(), {a, b, a + 1});                     // not at the north pole
+      if (r + 1 != uint32_t(rings)) sphere.indices.insert(sphere.indices.end(), {a + 1, b, b + 1}); // nor at the south pole
     }
-  tinygltf::Model m;
-  tinygltf::Buffer buffer;
-  auto add = [&](const void* data, size_t bytes, int target) {
-    tinygltf::BufferView v;
-    v.buffer = 0;
-    v.byteOffset = buffer.data.size();
-    v.byteLength = bytes;
-    v.target = target;
-    buffer.data.insert(buffer.data.end(), static_cast<const uint8_t*>(data), static_cast<const uint8_t*>(data) + bytes);
-    m.bufferViews.push_back(v);
-    return int(m.bufferViews.size() - 1);
-  };
-  auto accessor = [&](int view, int componentType, size_t count, int type) {
-    tinygltf::Accessor a;
-    a.bufferView = view;
-    a.componentType = componentType;
-    a.count = count;
-    a.type = type;
-    m.accessors.push_back(a);
-    return int(m.accessors.size() - 1);
-  };
-  const size_t n = pos.size() / 3;
-  int p = accessor(add(pos.data(), pos.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER), TINYGLTF_COMPONENT_TYPE_FLOAT, n, TINYGLTF_TYPE_VEC3);
-  m.accessors[size_t(p)].minValues = {-1, -1, -1};
-  m.accessors[size_t(p)].maxValues = {1, 1, 1};
-  int q = accessor(add(nrm.data(), nrm.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER), TINYGLTF_COMPONENT_TYPE_FLOAT, n, TINYGLTF_TYPE_VEC3);
-  int t = accessor(add(uv.data(), uv.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER), TINYGLTF_COMPONENT_TYPE_FLOAT, n, TINYGLTF_TYPE_VEC2);
-  int i = accessor(add(idx.data(), idx.size() * 4, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER), TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT,
-                   idx.size(), TINYGLTF_TYPE_SCALAR);
-  m.buffers.push_back(std::move(buffer));
-  tinygltf::Primitive prim;
-  prim.attributes = {{"POSITION", p}, {"NORMAL", q}, {"TEXCOORD_0", t}};
-  prim.indices = i;
-  prim.mode = TINYGLTF_MODE_TRIANGLES;
-  prim.material = 0;
-  tinygltf::Material mat;
-  mat.pbrMetallicRoughness.baseColorFactor = {0.8, 0.5, 0.3, 1.0};
-  mat.pbrMetallicRoughness.metallicFactor = 0.0;
-  mat.pbrMetallicRoughness.roughnessFactor = 0.5;
-  m.materials.push_back(mat);
-  tinygltf::Mesh mesh;
-  mesh.primitives.push_back(prim);
-  m.meshes.push_back(mesh);
-  tinygltf::Node node;
-  node.mesh = 0;
-  m.nodes.push_back(node);
-  tinygltf::Scene scene;
-  scene.nodes = {0};
-  m.scenes.push_back(scene);
-  m.defaultScene = 0;
-  m.asset.version = "2.0";
-  m.asset.generator = "vkdemo bench load";
-  tinygltf::TinyGLTF writer;
-  if (!writer.WriteGltfSceneToFile(&m, path, false, true, false, true))
-    throw std::runtime_error(path + ": cannot write the benchmark model");
+  GltfBuilder builder("vkdemo bench load");
+  tinygltf::Material material;
+  material.pbrMetallicRoughness.baseColorFactor = {0.8, 0.5, 0.3, 1.0};
+  material.pbrMetallicRoughness.metallicFactor = 0.0;
+  material.pbrMetallicRoughness.roughnessFactor = 0.5;
+  builder.addNode(builder.addMesh(sphere, builder.addMaterial(material), {.texcoord0 = true, .tangent = false}));
+  tinygltf::Model model = builder.finish();
+  writeGltfModel(model, path);
 }
 
 // Runs this binary as a user would, returning the wall time from fork to exit.

@@ -14,7 +14,7 @@ inline double median(std::vector<double> v) {
 }
 
 // A UV sphere of segments × rings (2·segments·(rings − 1) triangles) with NORMAL and TEXCOORD_0
-// and no TANGENT, written as .glb with tinygltf (bench_load.cpp).
+// and no TANGENT, written as .glb by writeGltfModel (bench_load.cpp).
 void writeSphere(const std::string& path, int segments, int rings);
 
 // Runs this binary with `args` (args[0] is its name) as a user would, stdout to /dev/null;
