@@ -1,36 +1,15 @@
 #include "bake_fixture.h"
 
-#include <tiny_gltf.h>
+#include "core/gltf/gltf_writer.h"
 
 #include <cmath>
-#include <cstring>
 #include <numbers>
-#include <stdexcept>
 
 namespace vkdemo::test {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kAmplitude = 0.02, kWavelength = 0.5;
-
-int addAccessor(tinygltf::Model& model, const void* data, size_t bytes, size_t count, int type, int component,
-                int target) {
-  auto& buffer = model.buffers[0].data;
-  tinygltf::BufferView view;
-  view.buffer = 0;
-  view.byteOffset = buffer.size();
-  view.byteLength = bytes;
-  view.target = target;
-  buffer.insert(buffer.end(), static_cast<const unsigned char*>(data), static_cast<const unsigned char*>(data) + bytes);
-  model.bufferViews.push_back(view);
-  tinygltf::Accessor a;
-  a.bufferView = int(model.bufferViews.size() - 1);
-  a.componentType = component;
-  a.count = count;
-  a.type = type;
-  model.accessors.push_back(a);
-  return int(model.accessors.size() - 1);
-}
 
 void addVertex(Mesh& m, glm::dvec3 p, glm::dvec3 n, glm::dvec2 uv) {
   Vertex v{};
@@ -48,49 +27,10 @@ glm::dvec3 spherePoint(double lon, double lat) { // lat from +Y (0) to −Y (π)
 } // namespace
 
 void writeMeshGlb(const std::string& path, const Mesh& mesh, bool uvs, bool tangents) {
-  tinygltf::Model model;
-  model.asset.version = "2.0";
-  model.buffers.resize(1);
-  const size_t n = mesh.vertices.size();
-  std::vector<float> pos, nor, uv, tan;
-  std::vector<double> lo(3, 1e30), hi(3, -1e30);
-  for (const Vertex& v : mesh.vertices) {
-    for (int c = 0; c < 3; ++c) {
-      pos.push_back(v.position[c]), nor.push_back(v.normal[c]);
-      lo[c] = std::min(lo[c], double(v.position[c])), hi[c] = std::max(hi[c], double(v.position[c]));
-    }
-    uv.push_back(v.uv.x), uv.push_back(v.uv.y);
-    for (int c = 0; c < 4; ++c) tan.push_back(v.tangent[c]);
-  }
-  tinygltf::Primitive p;
-  p.mode = TINYGLTF_MODE_TRIANGLES;
-  p.attributes["POSITION"] = addAccessor(model, pos.data(), pos.size() * 4, n, TINYGLTF_TYPE_VEC3,
-                                         TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TARGET_ARRAY_BUFFER);
-  model.accessors.back().minValues = lo;
-  model.accessors.back().maxValues = hi;
-  p.attributes["NORMAL"] = addAccessor(model, nor.data(), nor.size() * 4, n, TINYGLTF_TYPE_VEC3,
-                                       TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TARGET_ARRAY_BUFFER);
-  if (uvs)
-    p.attributes["TEXCOORD_0"] = addAccessor(model, uv.data(), uv.size() * 4, n, TINYGLTF_TYPE_VEC2,
-                                             TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TARGET_ARRAY_BUFFER);
-  if (tangents)
-    p.attributes["TANGENT"] = addAccessor(model, tan.data(), tan.size() * 4, n, TINYGLTF_TYPE_VEC4,
-                                          TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TARGET_ARRAY_BUFFER);
-  p.indices = addAccessor(model, mesh.indices.data(), mesh.indices.size() * 4, mesh.indices.size(), TINYGLTF_TYPE_SCALAR,
-                          TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
-  model.materials.emplace_back();
-  p.material = 0;
-  tinygltf::Mesh m;
-  m.primitives.push_back(p);
-  model.meshes.push_back(m);
-  tinygltf::Node node;
-  node.mesh = 0;
-  model.nodes.push_back(node);
-  model.scenes.emplace_back();
-  model.scenes[0].nodes.push_back(0);
-  model.defaultScene = 0;
-  tinygltf::TinyGLTF writer;
-  if (!writer.WriteGltfSceneToFile(&model, path, true, true, false, true)) throw std::runtime_error(path + ": cannot write");
+  GltfBuilder builder("vkdemo tests");
+  builder.addNode(builder.addMesh(mesh, builder.addMaterial({}), {.texcoord0 = uvs, .tangent = tangents}));
+  tinygltf::Model model = builder.finish();
+  writeGltfModel(model, path);
 }
 
 double flatCaseHeight(double x, double y) {
@@ -103,6 +43,8 @@ glm::dvec3 flatCaseNormal(double x, double y) {
   return glm::normalize(glm::dvec3(-dx, -dy, 1.0));
 }
 
+// Not bench bake's grid (src/cli/bench/bench_bake.cpp), a relief of the same kind with another
+// amplitude and wavelength: the tests' own, an independent reference for the bake they check.
 Mesh displacedGrid(int n) {
   Mesh m;
   for (int j = 0; j <= n; ++j)

@@ -1,4 +1,4 @@
-// Meshes for the bake tests, made here from analytic surfaces, and a .glb writer for them.
+// Meshes for the bake tests, made here from analytic surfaces, and a .glb of one (GltfBuilder).
 #pragma once
 #include "core/mesh/mesh.h"
 

@@ -4,6 +4,7 @@
 // renames (the fault shim's VKDEMO_SHIM_SIGTERM_AT_RENAME). A .gltf on disk always loads.
 #include "bake_fixture.h"
 #include "core/gltf/gltf_loader.h"
+#include "core/gltf/gltf_writer.h"
 #include "crafted_images.h"
 #include "process_util.h"
 #include "test_util.h"
@@ -196,63 +197,24 @@ namespace {
 // of extras, so that the .gltf can be made larger than its .bin.
 const float kQuad[4][3] = {{0, 0, 0}, {2, 0, 0}, {2, 3, 0}, {0, 3, 0}};
 void writeQuadGltf(const std::string& path, size_t jsonPadding) {
-  tinygltf::Model m;
-  m.asset.version = "2.0";
-  std::vector<float> data;
-  for (const auto& p : kQuad) data.insert(data.end(), {p[0], p[1], p[2]});
-  for (int i = 0; i < 4; ++i) data.insert(data.end(), {0.0f, 0.0f, 1.0f});
-  for (const auto& p : kQuad) data.insert(data.end(), {p[0] / 2, p[1] / 3});
-  const uint16_t indices[6] = {0, 1, 2, 0, 2, 3};
-  tinygltf::Buffer buffer;
-  buffer.uri = fs::path(path).stem().string() + ".bin";
-  buffer.data.resize(data.size() * 4 + sizeof indices);
-  std::memcpy(buffer.data.data(), data.data(), data.size() * 4);
-  std::memcpy(buffer.data.data() + data.size() * 4, indices, sizeof indices);
-  m.buffers.push_back(buffer);
-  auto view = [&](size_t offset, size_t length, int target) {
-    tinygltf::BufferView v;
-    v.buffer = 0;
-    v.byteOffset = offset;
-    v.byteLength = length;
-    v.target = target;
-    m.bufferViews.push_back(v);
-    return int(m.bufferViews.size() - 1);
-  };
-  auto accessor = [&](int bufferView, int componentType, size_t count, int type) {
-    tinygltf::Accessor a;
-    a.bufferView = bufferView;
-    a.componentType = componentType;
-    a.count = count;
-    a.type = type;
-    m.accessors.push_back(a);
-    return int(m.accessors.size() - 1);
-  };
-  tinygltf::Primitive p;
-  p.mode = TINYGLTF_MODE_TRIANGLES;
-  p.attributes["POSITION"] = accessor(view(0, 48, TINYGLTF_TARGET_ARRAY_BUFFER), TINYGLTF_COMPONENT_TYPE_FLOAT, 4, TINYGLTF_TYPE_VEC3);
-  m.accessors.back().minValues = {0, 0, 0};
-  m.accessors.back().maxValues = {2, 3, 0};
-  p.attributes["NORMAL"] = accessor(view(48, 48, TINYGLTF_TARGET_ARRAY_BUFFER), TINYGLTF_COMPONENT_TYPE_FLOAT, 4, TINYGLTF_TYPE_VEC3);
-  p.attributes["TEXCOORD_0"] = accessor(view(96, 32, TINYGLTF_TARGET_ARRAY_BUFFER), TINYGLTF_COMPONENT_TYPE_FLOAT, 4, TINYGLTF_TYPE_VEC2);
-  p.indices = accessor(view(128, 12, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER), TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, 6,
-                       TINYGLTF_TYPE_SCALAR);
-  tinygltf::Mesh mesh;
-  mesh.primitives.push_back(p);
-  m.meshes.push_back(mesh);
-  tinygltf::Node node;
-  node.mesh = 0;
-  m.nodes.push_back(node);
-  tinygltf::Scene scene;
-  scene.nodes = {0};
-  m.scenes.push_back(scene);
-  m.defaultScene = 0;
+  Mesh quad;
+  for (const auto& p : kQuad) {
+    Vertex v{};
+    v.position = glm::vec3(p[0], p[1], p[2]);
+    v.normal = glm::vec3(0, 0, 1);
+    v.uv = glm::vec2(p[0] / 2, p[1] / 3);
+    quad.vertices.push_back(v);
+  }
+  quad.indices = {0, 1, 2, 0, 2, 3};
+  GltfBuilder builder("vkdemo tests");
+  builder.addNode(builder.addMesh(quad, -1, {.texcoord0 = true, .tangent = false}));
   if (jsonPadding) {
     tinygltf::Value::Object extras;
     extras["padding"] = tinygltf::Value(std::string(jsonPadding, 'p'));
-    m.asset.extras = tinygltf::Value(extras);
+    builder.model().asset.extras = tinygltf::Value(extras);
   }
-  tinygltf::TinyGLTF writer;
-  ASSERT_TRUE(writer.WriteGltfSceneToFile(&m, path, false, false, true, false));
+  tinygltf::Model m = builder.finish();
+  writeGltfModel(m, path);
 }
 
 // The model at `path` loads, and is the quad: every vertex at one of its corners.

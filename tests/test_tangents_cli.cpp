@@ -191,7 +191,8 @@ namespace {
 // A model with what a tangent tool must carry through a split: mirrored uvs (every vertex on
 // the mirror line splits), COLOR_0 as normalized 16-bit VEC3 (6 bytes, padded to 8 in the
 // output), a custom _ID attribute, a morph target, a triangle strip and a line primitive, an
-// extension and extras.
+// extension and extras. Written with tinygltf, not vkdemo's writer: the rewriter under test must
+// get a file laid out the way other tools lay one out, not one its own writer has packed.
 void writeCraftedModel(const std::string& path) {
   tinygltf::Model m;
   tinygltf::Buffer buffer;
