@@ -253,31 +253,16 @@ std::vector<double> readGpuTimes(const Context& ctx, const GpuTimer& timer) {
   return ms;
 }
 
-VkDescriptorSetLayout createSetLayout(const Context& ctx, const VkDescriptorSetLayoutBinding* bindings, uint32_t count) {
-  VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-  setInfo.bindingCount = count;
-  setInfo.pBindings = bindings;
-  VkDescriptorSetLayout setLayout;
-  VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &setInfo, nullptr, &setLayout));
-  return setLayout;
-}
-
 VkPipelineLayout createPipelineLayout(const Context& ctx, const VkDescriptorSetLayout* sets, uint32_t setCount,
                                       VkPushConstantRange push) {
   VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
   layoutInfo.setLayoutCount = setCount;
   layoutInfo.pSetLayouts = sets;
-  layoutInfo.pushConstantRangeCount = 1;
+  layoutInfo.pushConstantRangeCount = push.size > 0 ? 1 : 0;
   layoutInfo.pPushConstantRanges = &push;
   VkPipelineLayout layout;
   VK_CHECK(vkCreatePipelineLayout(ctx.device, &layoutInfo, nullptr, &layout));
   return layout;
-}
-
-void createPipelineLayout(const Context& ctx, const VkDescriptorSetLayoutBinding* bindings, uint32_t bindingCount,
-                          VkPushConstantRange push, VkDescriptorSetLayout& setLayout, VkPipelineLayout& layout) {
-  setLayout = createSetLayout(ctx, bindings, bindingCount);
-  layout = createPipelineLayout(ctx, &setLayout, 1, push);
 }
 
 VkPipeline createComputePipeline(const Context& ctx, VkShaderModule module, VkPipelineLayout layout,

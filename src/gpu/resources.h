@@ -77,10 +77,9 @@ std::vector<double> readGpuTimes(const Context& ctx, const GpuTimer& timer);
 
 VkShaderModule loadShader(const Context& ctx, const char* name); // name: "normalmap.comp"
 
-VkDescriptorSetLayout createSetLayout(const Context& ctx, const VkDescriptorSetLayoutBinding* bindings, uint32_t count);
-// A pipeline layout of `sets` (set 0, 1, ...) plus one push-constant range.
+// A pipeline layout of `sets` (set 0, 1, ...) plus one push-constant range (none if its size is 0).
 VkPipelineLayout createPipelineLayout(const Context& ctx, const VkDescriptorSetLayout* sets, uint32_t setCount,
-                                      VkPushConstantRange push);
+                                      VkPushConstantRange push = {});
 VkPipeline createComputePipeline(const Context& ctx, VkShaderModule module, VkPipelineLayout layout,
                                  const VkSpecializationInfo* spec = nullptr);
 // A view of mip levels [baseMip, baseMip + count) of `image` (e.g. one level as a storage image),
@@ -93,9 +92,5 @@ void copyBufferToLevel0(VkCommandBuffer cmd, const Buffer& src, const Image& dst
 // Level 0 of `image` is in TRANSFER_DST_OPTIMAL; blits each level from the one above and leaves
 // every level SHADER_READ_ONLY_OPTIMAL for `readers`.
 void generateMips(VkCommandBuffer cmd, const Image& image, VkPipelineStageFlags2 readers);
-
-// One descriptor set layout with `bindings`, and a pipeline layout of that set plus `push`.
-void createPipelineLayout(const Context& ctx, const VkDescriptorSetLayoutBinding* bindings, uint32_t bindingCount,
-                          VkPushConstantRange push, VkDescriptorSetLayout& setLayout, VkPipelineLayout& layout);
 
 } // namespace vkdemo

@@ -1,6 +1,7 @@
 #include "gpu/passes/environment.h"
 
 #include "core/io/scope_exit.h"
+#include "gpu/descriptors.h"
 #include "shared.h"
 
 #include <glm/gtc/packing.hpp>
@@ -18,7 +19,7 @@ constexpr uint32_t kIrradianceSourceWidth = 64; // the source level the irradian
 // What the prefilter passes need only while they run.
 struct PrefilterScratch {
   Buffer staging;
-  VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
+  DescriptorSetLayout setLayout;
   VkPipelineLayout layout = VK_NULL_HANDLE;
   VkPipeline prefilter = VK_NULL_HANDLE, irradiance = VK_NULL_HANDLE, lut = VK_NULL_HANDLE;
   VkDescriptorPool pool = VK_NULL_HANDLE;
@@ -32,7 +33,7 @@ void destroyPrefilterScratch(const Context& ctx, PrefilterScratch& s) {
   vkDestroyDescriptorPool(ctx.device, s.pool, nullptr);
   for (VkPipeline p : {s.prefilter, s.irradiance, s.lut}) vkDestroyPipeline(ctx.device, p, nullptr);
   vkDestroyPipelineLayout(ctx.device, s.layout, nullptr);
-  vkDestroyDescriptorSetLayout(ctx.device, s.setLayout, nullptr);
+  destroyDescriptorSetLayout(ctx, s.setLayout);
   destroyBuffer(ctx, s.staging);
   s = {};
 }
@@ -73,45 +74,21 @@ void fill(const Context& ctx, EnvironmentGpu& env, const EnvironmentImage& image
   for (size_t i = 0; i < image.rgba.size(); ++i) half[i] = uint16_t(glm::packHalf1x16(image.rgba[i]));
   flushBuffer(ctx, s.staging);
 
-  VkDescriptorSetLayoutBinding bindings[2] = {
-      {ENV_BINDING_SOURCE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
-      {ENV_BINDING_TARGET, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
-  };
-  createPipelineLayout(ctx, bindings, 2, {VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(shader::EnvParams)}, s.setLayout, s.layout);
+  createDescriptorSetLayout(
+      ctx, s.setLayout,
+      {{ENV_BINDING_SOURCE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
+       {ENV_BINDING_TARGET, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr}});
+  s.layout = createPipelineLayout(ctx, &s.setLayout.layout, 1, {VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(shader::EnvParams)});
   s.prefilter = pipelineFor(ctx, "env_prefilter.comp", s.layout);
   s.irradiance = pipelineFor(ctx, "env_irradiance.comp", s.layout);
   s.lut = pipelineFor(ctx, "brdf_lut.comp", s.layout);
 
   // One set per dispatch: each specular level, the irradiance, the table.
-  const uint32_t setCount = ENV_SPECULAR_LEVELS + 2;
-  VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, setCount},
-                                   {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, setCount}};
-  VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-  poolInfo.maxSets = setCount;
-  poolInfo.poolSizeCount = 2;
-  poolInfo.pPoolSizes = sizes;
-  VK_CHECK(vkCreateDescriptorPool(ctx.device, &poolInfo, nullptr, &s.pool));
+  s.pool = createDescriptorPool(ctx, s.setLayout, ENV_SPECULAR_LEVELS + 2);
   auto makeSet = [&](VkImageView target) {
-    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    alloc.descriptorPool = s.pool;
-    alloc.descriptorSetCount = 1;
-    alloc.pSetLayouts = &s.setLayout;
-    VkDescriptorSet set;
-    VK_CHECK(vkAllocateDescriptorSets(ctx.device, &alloc, &set));
-    VkDescriptorImageInfo src{env.equirect, env.source.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-    VkDescriptorImageInfo dst{VK_NULL_HANDLE, target, VK_IMAGE_LAYOUT_GENERAL};
-    VkWriteDescriptorSet writes[2] = {{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}, {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
-    writes[0].dstSet = writes[1].dstSet = set;
-    writes[0].dstBinding = ENV_BINDING_SOURCE;
-    writes[0].descriptorCount = 1;
-    writes[0].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-    writes[0].pImageInfo = &src;
-    writes[1].dstBinding = ENV_BINDING_TARGET;
-    writes[1].descriptorCount = 1;
-    writes[1].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
-    writes[1].pImageInfo = &dst;
-    vkUpdateDescriptorSets(ctx.device, 2, writes, 0, nullptr);
-    return set;
+    return allocateDescriptorSet(ctx, s.pool, s.setLayout,
+                                 {{env.equirect, env.source.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
+                                  {target, VK_IMAGE_LAYOUT_GENERAL}});
   };
 
   createGpuTimer(ctx, s.timer, 2);

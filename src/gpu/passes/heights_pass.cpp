@@ -162,27 +162,23 @@ constexpr ViewSpec kViews[HEIGHTS_BINDINGS] = {
 
 } // namespace
 
+// Solves (one descriptor set each) that may be alive at once on one pass.
+constexpr uint32_t kHeightsSolvesAtOnce = 4;
+
 void createHeightsPass(const Context& ctx, HeightsPass& pass) {
-  VkDescriptorSetLayoutBinding bindings[HEIGHTS_BINDINGS];
-  for (uint32_t b = 0; b < HEIGHTS_BINDINGS; ++b)
-    bindings[b] = {b, kViews[b].type, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
-  createPipelineLayout(ctx, bindings, HEIGHTS_BINDINGS,
-                       {VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(shader::HeightsParams)}, pass.setLayout, pass.layout);
-  VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, 4 * HEIGHTS_BINDINGS},
-                                   {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 4 * HEIGHTS_BINDINGS}};
-  VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-  poolInfo.flags = VK_DESCRIPTOR_POOL_CREATE_FREE_DESCRIPTOR_SET_BIT;
-  poolInfo.maxSets = 4;
-  poolInfo.poolSizeCount = 2;
-  poolInfo.pPoolSizes = sizes;
-  VK_CHECK(vkCreateDescriptorPool(ctx.device, &poolInfo, nullptr, &pass.pool));
+  std::vector<VkDescriptorSetLayoutBinding> bindings;
+  for (uint32_t b = 0; b < HEIGHTS_BINDINGS; ++b) bindings.push_back({b, kViews[b].type, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr});
+  createDescriptorSetLayout(ctx, pass.setLayout, bindings);
+  pass.layout = createPipelineLayout(ctx, &pass.setLayout.layout, 1,
+                                     {VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(shader::HeightsParams)});
+  pass.pool = createDescriptorPool(ctx, pass.setLayout, kHeightsSolvesAtOnce, true);
 }
 
 void destroyHeightsPass(const Context& ctx, HeightsPass& pass) {
   for (auto& [key, pipeline] : pass.pipelines) vkDestroyPipeline(ctx.device, pipeline, nullptr);
   vkDestroyDescriptorPool(ctx.device, pass.pool, nullptr);
   vkDestroyPipelineLayout(ctx.device, pass.layout, nullptr);
-  vkDestroyDescriptorSetLayout(ctx.device, pass.setLayout, nullptr);
+  destroyDescriptorSetLayout(ctx, pass.setLayout);
   for (VkShaderModule module : pass.modules) vkDestroyShaderModule(ctx.device, module, nullptr);
   pass = {};
 }
@@ -207,12 +203,8 @@ void createHeightsSolve(const Context& ctx, HeightsPass& pass, HeightsSolve& sol
   createBuffer(ctx, solve.u, bytes, usage, MemoryUse::Readback);
   createBuffer(ctx, solve.scratch, bytes, usage, MemoryUse::DeviceOnly);
   createBuffer(ctx, solve.f, bytes, usage, MemoryUse::Upload);
-  VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-  alloc.descriptorPool = pass.pool;
-  alloc.descriptorSetCount = 1;
-  alloc.pSetLayouts = &pass.setLayout;
-  VK_CHECK(vkAllocateDescriptorSets(ctx.device, &alloc, &solve.set));
-  VkWriteDescriptorSet writes[HEIGHTS_BINDINGS]{};
+  solve.set = allocateDescriptorSet(ctx, pass.pool, pass.setLayout);
+  std::vector<DescriptorInfo> infos;
   for (uint32_t i = 0; i < HEIGHTS_BINDINGS; ++i) {
     const ViewSpec& spec = kViews[i];
     const Buffer& buffer = spec.buffer == Which::U ? solve.u : spec.buffer == Which::Scratch ? solve.scratch : solve.f;
@@ -221,14 +213,9 @@ void createHeightsSolve(const Context& ctx, HeightsPass& pass, HeightsSolve& sol
     viewInfo.format = spec.format;
     viewInfo.range = bytes;
     VK_CHECK(vkCreateBufferView(ctx.device, &viewInfo, nullptr, &solve.views[i]));
-    writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-    writes[i].dstSet = solve.set;
-    writes[i].dstBinding = i;
-    writes[i].descriptorCount = 1;
-    writes[i].descriptorType = spec.type;
-    writes[i].pTexelBufferView = &solve.views[i];
+    infos.emplace_back(solve.views[i]);
   }
-  vkUpdateDescriptorSets(ctx.device, HEIGHTS_BINDINGS, writes, 0, nullptr);
+  writeDescriptorSet(ctx, pass.setLayout, solve.set, infos);
   onFailure.dismiss();
 }
 

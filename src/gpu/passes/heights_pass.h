@@ -4,6 +4,7 @@
 // holds the heights (mean not removed).
 #pragma once
 #include "core/maps/heights.h"
+#include "gpu/descriptors.h"
 #include "gpu/resources.h"
 #include "heights.h"
 
@@ -16,7 +17,7 @@ namespace vkdemo {
 
 struct HeightsPass {
   std::array<VkShaderModule, HEIGHTS_KERNELS> modules{}; // heights.comp.K, loaded on first use
-  VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
+  DescriptorSetLayout setLayout;
   VkPipelineLayout layout = VK_NULL_HANDLE;
   VkDescriptorPool pool = VK_NULL_HANDLE;
   std::map<std::tuple<int, Wrap, int>, VkPipeline> pipelines; // (kernel, wrap, source), created on first use

@@ -31,15 +31,10 @@ VkImageUsageFlags mipImageUsage(const Context& ctx, VkFormat format) {
 }
 
 void createMipGenerator(const Context& ctx, MipGenerator& gen, uint32_t levels) {
-  VkDescriptorSetLayoutBinding bindings[2] = {
-      {MIPS_BINDING_SOURCE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
-      {MIPS_BINDING_TARGET, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
-  };
-  gen.setLayout = createSetLayout(ctx, bindings, 2);
-  VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  layoutInfo.setLayoutCount = 1;
-  layoutInfo.pSetLayouts = &gen.setLayout;
-  VK_CHECK(vkCreatePipelineLayout(ctx.device, &layoutInfo, nullptr, &gen.layout));
+  createDescriptorSetLayout(ctx, gen.setLayout,
+                            {{MIPS_BINDING_SOURCE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
+                             {MIPS_BINDING_TARGET, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr}});
+  gen.layout = createPipelineLayout(ctx, &gen.setLayout.layout, 1);
   gen.module = loadShader(ctx, "mips.comp");
   // Specialisation (ENCODE_SRGB, NORMAL_MAP) per pipeline.
   const std::pair<VkPipeline*, std::array<int32_t, 2>> variants[3] = {
@@ -54,12 +49,7 @@ void createMipGenerator(const Context& ctx, MipGenerator& gen, uint32_t levels) 
   VK_CHECK(vkCreateSampler(ctx.device, &sampler, nullptr, &gen.sampler));
   const uint32_t sets = std::max(levels, 1u);
   gen.views.reserve(size_t(sets) * 2);
-  VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, sets}, {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, sets}};
-  VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-  poolInfo.maxSets = sets;
-  poolInfo.poolSizeCount = 2;
-  poolInfo.pPoolSizes = sizes;
-  VK_CHECK(vkCreateDescriptorPool(ctx.device, &poolInfo, nullptr, &gen.pool));
+  gen.pool = createDescriptorPool(ctx, gen.setLayout, sets);
   gen.setsLeft = sets;
 }
 
@@ -72,7 +62,7 @@ void destroyMipGenerator(const Context& ctx, MipGenerator& gen) {
   vkDestroyPipeline(ctx.device, gen.normal, nullptr);
   vkDestroyShaderModule(ctx.device, gen.module, nullptr);
   vkDestroyPipelineLayout(ctx.device, gen.layout, nullptr);
-  vkDestroyDescriptorSetLayout(ctx.device, gen.setLayout, nullptr);
+  destroyDescriptorSetLayout(ctx, gen.setLayout);
   gen = {};
 }
 
@@ -100,26 +90,10 @@ void recordMips(VkCommandBuffer cmd, const Context& ctx, MipGenerator& gen, cons
     gen.views.push_back(createImageView(ctx, image, level - 1, 1));
     const VkImageView above = gen.views.back();
     gen.views.push_back(createImageView(ctx, image, level, 1, storage));
-    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    alloc.descriptorPool = gen.pool;
-    alloc.descriptorSetCount = 1;
-    alloc.pSetLayouts = &gen.setLayout;
-    VkDescriptorSet set;
-    VK_CHECK(vkAllocateDescriptorSets(ctx.device, &alloc, &set));
+    VkDescriptorSet set = allocateDescriptorSet(
+        ctx, gen.pool, gen.setLayout,
+        {{gen.sampler, above, VK_IMAGE_LAYOUT_GENERAL}, {gen.views.back(), VK_IMAGE_LAYOUT_GENERAL}});
     --gen.setsLeft;
-    VkDescriptorImageInfo src{gen.sampler, above, VK_IMAGE_LAYOUT_GENERAL};
-    VkDescriptorImageInfo dst{VK_NULL_HANDLE, gen.views.back(), VK_IMAGE_LAYOUT_GENERAL};
-    VkWriteDescriptorSet writes[2] = {{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}, {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
-    writes[0].dstSet = writes[1].dstSet = set;
-    writes[0].dstBinding = MIPS_BINDING_SOURCE;
-    writes[0].descriptorCount = 1;
-    writes[0].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-    writes[0].pImageInfo = &src;
-    writes[1].dstBinding = MIPS_BINDING_TARGET;
-    writes[1].descriptorCount = 1;
-    writes[1].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
-    writes[1].pImageInfo = &dst;
-    vkUpdateDescriptorSets(ctx.device, 2, writes, 0, nullptr);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, gen.layout, 0, 1, &set, 0, nullptr);
     vkCmdDispatch(cmd, (w + MIPS_GROUP - 1) / MIPS_GROUP, (h + MIPS_GROUP - 1) / MIPS_GROUP, 1);
     // This level's writes land before the next level reads it.

@@ -4,6 +4,7 @@
 // Normal maps get a chain of their own: unit directions, and in alpha the length of the mean
 // normal over each texel's footprint, for specular anti-aliasing (mips.comp explains).
 #pragma once
+#include "gpu/descriptors.h"
 #include "gpu/resources.h"
 
 #include <vector>
@@ -12,7 +13,7 @@ namespace vkdemo {
 
 struct MipGenerator {
   VkShaderModule module = VK_NULL_HANDLE;
-  VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
+  DescriptorSetLayout setLayout;
   VkPipelineLayout layout = VK_NULL_HANDLE;
   VkPipeline linear = VK_NULL_HANDLE, srgb = VK_NULL_HANDLE, normal = VK_NULL_HANDLE;
   VkSampler sampler = VK_NULL_HANDLE;

@@ -46,24 +46,19 @@ double msSince(std::chrono::steady_clock::time_point t0) {
 
 } // namespace
 
+// Descriptor sets that may be alive at once (each computeNormalMapGpu holds one).
+constexpr uint32_t kNormalMapSetsInFlight = 8;
+
 void createNormalMapPass(const Context& ctx, NormalMapPass& pass) {
   pass.module = loadShader(ctx, "normalmap.comp");
-  VkDescriptorSetLayoutBinding bindings[4] = {
-      {NORMALMAP_BINDING_HEIGHTS4, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
-      {NORMALMAP_BINDING_HEIGHTS, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
-      {NORMALMAP_BINDING_NORMALS4, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
-      {NORMALMAP_BINDING_NORMALS, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
-  };
-  createPipelineLayout(ctx, bindings, 4, {VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(shader::NormalMapParams)},
-                       pass.setLayout, pass.layout);
-  VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 16},
-                                   {VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, 16}};
-  VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-  poolInfo.flags = VK_DESCRIPTOR_POOL_CREATE_FREE_DESCRIPTOR_SET_BIT;
-  poolInfo.maxSets = 8;
-  poolInfo.poolSizeCount = 2;
-  poolInfo.pPoolSizes = sizes;
-  VK_CHECK(vkCreateDescriptorPool(ctx.device, &poolInfo, nullptr, &pass.pool));
+  const VkShaderStageFlags compute = VK_SHADER_STAGE_COMPUTE_BIT;
+  createDescriptorSetLayout(ctx, pass.setLayout,
+                            {{NORMALMAP_BINDING_HEIGHTS4, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 1, compute, nullptr},
+                             {NORMALMAP_BINDING_HEIGHTS, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 1, compute, nullptr},
+                             {NORMALMAP_BINDING_NORMALS4, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, 1, compute, nullptr},
+                             {NORMALMAP_BINDING_NORMALS, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, 1, compute, nullptr}});
+  pass.layout = createPipelineLayout(ctx, &pass.setLayout.layout, 1, {compute, 0, sizeof(shader::NormalMapParams)});
+  pass.pool = createDescriptorPool(ctx, pass.setLayout, kNormalMapSetsInFlight, true);
 }
 
 void destroyNormalMapPass(const Context& ctx, NormalMapPass& pass) {
@@ -72,7 +67,7 @@ void destroyNormalMapPass(const Context& ctx, NormalMapPass& pass) {
     for (VkBufferView view : views) vkDestroyBufferView(ctx.device, view, nullptr);
   vkDestroyDescriptorPool(ctx.device, pass.pool, nullptr);
   vkDestroyPipelineLayout(ctx.device, pass.layout, nullptr);
-  vkDestroyDescriptorSetLayout(ctx.device, pass.setLayout, nullptr);
+  destroyDescriptorSetLayout(ctx, pass.setLayout);
   vkDestroyShaderModule(ctx.device, pass.module, nullptr);
   pass = {};
 }
@@ -112,16 +107,11 @@ VkDescriptorSet allocateNormalMapSet(const Context& ctx, NormalMapPass& pass, co
       throw std::runtime_error("normal-map buffer of " + std::to_string(v.buffer->size) +
                                " bytes: outside the device's texel buffer limits");
   }
-  VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-  alloc.descriptorPool = pass.pool;
-  alloc.descriptorSetCount = 1;
-  alloc.pSetLayouts = &pass.setLayout;
-  VkDescriptorSet set;
-  VK_CHECK(vkAllocateDescriptorSets(ctx.device, &alloc, &set));
+  VkDescriptorSet set = allocateDescriptorSet(ctx, pass.pool, pass.setLayout);
   // Views are recorded as they are made: if one fails, destroyNormalMapPass still destroys the others.
   std::array<VkBufferView, 4>& views = pass.views[set];
   views.fill(VK_NULL_HANDLE);
-  VkWriteDescriptorSet writes[4]{};
+  std::vector<DescriptorInfo> infos;
   for (int i = 0; i < 4; ++i) {
     const ViewSpec& v = specs[i];
     VkBufferViewCreateInfo viewInfo{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
@@ -129,14 +119,9 @@ VkDescriptorSet allocateNormalMapSet(const Context& ctx, NormalMapPass& pass, co
     viewInfo.format = v.format;
     viewInfo.range = v.buffer->size / v.elementBytes * v.elementBytes;
     VK_CHECK(vkCreateBufferView(ctx.device, &viewInfo, nullptr, &views[i]));
-    writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-    writes[i].dstSet = set;
-    writes[i].dstBinding = v.binding;
-    writes[i].descriptorCount = 1;
-    writes[i].descriptorType = v.type;
-    writes[i].pTexelBufferView = &views[i];
+    infos.emplace_back(views[i]);
   }
-  vkUpdateDescriptorSets(ctx.device, 4, writes, 0, nullptr);
+  writeDescriptorSet(ctx, pass.setLayout, set, infos);
   return set;
 }
 

@@ -1,6 +1,7 @@
 // The compute pass that turns a height field into an encoded normal map (normalmap.comp.glsl).
 #pragma once
 #include "core/maps/heightfield.h"
+#include "gpu/descriptors.h"
 #include "gpu/resources.h"
 #include "shared.h"
 
@@ -14,7 +15,7 @@ namespace vkdemo {
 
 struct NormalMapPass {
   VkShaderModule module = VK_NULL_HANDLE;
-  VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
+  DescriptorSetLayout setLayout;
   VkPipelineLayout layout = VK_NULL_HANDLE;
   VkDescriptorPool pool = VK_NULL_HANDLE;
   // One pipeline per (filter, wrap, encoding, width a multiple of 4), created on first use.

@@ -152,48 +152,23 @@ void createRenderer(const Context& ctx, Renderer& r, const SceneGpu& scene, VkFo
   r.colorFormat = colorFormat;
   r.depthFormat = depthFormat;
   const VkShaderStageFlags stages = sceneStages(ctx);
-  VkDescriptorSetLayoutBinding bindings[4] = {
-      {SCENE_BINDING_FRAME, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, stages, nullptr},
-      {SCENE_BINDING_ENV_SPECULAR, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
-      {SCENE_BINDING_ENV_IRRADIANCE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
-      {SCENE_BINDING_BRDF_LUT, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
-  };
-  r.frameLayout = createSetLayout(ctx, bindings, 4);
-  VkDescriptorSetLayout sets[2] = {r.frameLayout, scene.materialLayout};
+  const VkShaderStageFlags fragment = VK_SHADER_STAGE_FRAGMENT_BIT;
+  createDescriptorSetLayout(ctx, r.frameLayout,
+                            {{SCENE_BINDING_FRAME, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, stages, nullptr},
+                             {SCENE_BINDING_ENV_SPECULAR, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, fragment, nullptr},
+                             {SCENE_BINDING_ENV_IRRADIANCE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, fragment, nullptr},
+                             {SCENE_BINDING_BRDF_LUT, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, fragment, nullptr}});
+  VkDescriptorSetLayout sets[2] = {r.frameLayout.layout, scene.materialLayout.layout};
   r.layout = createPipelineLayout(ctx, sets, 2, {stages, 0, sizeof(shader::DrawConstants)});
-
-  VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, kFramesInFlight},
-                                   {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 3 * kFramesInFlight}};
-  VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-  poolInfo.maxSets = kFramesInFlight;
-  poolInfo.poolSizeCount = 2;
-  poolInfo.pPoolSizes = sizes;
-  VK_CHECK(vkCreateDescriptorPool(ctx.device, &poolInfo, nullptr, &r.pool));
+  r.pool = createDescriptorPool(ctx, r.frameLayout, kFramesInFlight);
   const EnvironmentGpu& env = scene.environment;
-  VkDescriptorImageInfo images[3] = {
-      {env.equirect, env.specular.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
-      {env.equirect, env.irradiance.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
-      {env.lut, env.brdfLut.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
-  };
   for (uint32_t slot = 0; slot < kFramesInFlight; ++slot) {
-    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    alloc.descriptorPool = r.pool;
-    alloc.descriptorSetCount = 1;
-    alloc.pSetLayouts = &r.frameLayout;
-    VK_CHECK(vkAllocateDescriptorSets(ctx.device, &alloc, &r.frameSets[slot]));
     createBuffer(ctx, r.uniforms[slot], sizeof(shader::FrameUniforms), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryUse::Upload);
-    VkDescriptorBufferInfo ubo{r.uniforms[slot].buffer, 0, VK_WHOLE_SIZE};
-    VkWriteDescriptorSet writes[4]{};
-    for (int i = 0; i < 4; ++i) {
-      writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-      writes[i].dstSet = r.frameSets[slot];
-      writes[i].dstBinding = bindings[i].binding;
-      writes[i].descriptorCount = 1;
-      writes[i].descriptorType = bindings[i].descriptorType;
-      if (i == 0) writes[i].pBufferInfo = &ubo;
-      else writes[i].pImageInfo = &images[i - 1];
-    }
-    vkUpdateDescriptorSets(ctx.device, 4, writes, 0, nullptr);
+    r.frameSets[slot] = allocateDescriptorSet(ctx, r.pool, r.frameLayout,
+                                              {{r.uniforms[slot].buffer, 0, VK_WHOLE_SIZE},
+                                               {env.equirect, env.specular.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
+                                               {env.equirect, env.irradiance.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
+                                               {env.lut, env.brdfLut.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL}});
   }
 
   // Every pipeline once per run, up front: never while recording a frame. Blended pipelines only
@@ -230,7 +205,7 @@ void destroyRenderer(const Context& ctx, Renderer& r) {
   for (Buffer& b : r.uniforms) destroyBuffer(ctx, b);
   vkDestroyDescriptorPool(ctx.device, r.pool, nullptr);
   vkDestroyPipelineLayout(ctx.device, r.layout, nullptr);
-  vkDestroyDescriptorSetLayout(ctx.device, r.frameLayout, nullptr);
+  destroyDescriptorSetLayout(ctx, r.frameLayout);
   r = {};
 }
 

@@ -47,7 +47,7 @@ struct RenderSettings {
 };
 
 struct Renderer {
-  VkDescriptorSetLayout frameLayout = VK_NULL_HANDLE;
+  DescriptorSetLayout frameLayout;
   VkPipelineLayout layout = VK_NULL_HANDLE;
   VkDescriptorPool pool = VK_NULL_HANDLE;
   // Per frame in flight: recording frame k writes slot k's uniforms while the GPU may still

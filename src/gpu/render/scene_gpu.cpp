@@ -247,19 +247,16 @@ void fillScene(const Context& ctx, SceneGpu& gpu, const Scene& scene, float reli
   const VkDeviceSize stride = (sizeof(shader::MaterialUniforms) + align - 1) / align * align;
   createBuffer(ctx, gpu.materialUniforms, stride * scene.materials.size(), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryUse::Upload);
   const VkShaderStageFlags stages = sceneStages(ctx);
-  VkDescriptorSetLayoutBinding bindings[MATERIAL_BINDING_COUNT];
-  bindings[0] = {MATERIAL_BINDING_UNIFORMS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, stages, nullptr};
-  for (uint32_t b = 1; b < MATERIAL_BINDING_COUNT; ++b)
-    bindings[b] = {b, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stages, nullptr};
-  gpu.materialLayout = createSetLayout(ctx, bindings, MATERIAL_BINDING_COUNT);
-  const uint32_t sets = uint32_t(scene.materials.size());
-  VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, sets},
-                                   {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, sets * (MATERIAL_BINDING_COUNT - 1)}};
-  VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-  poolInfo.maxSets = sets;
-  poolInfo.poolSizeCount = 2;
-  poolInfo.pPoolSizes = sizes;
-  VK_CHECK(vkCreateDescriptorPool(ctx.device, &poolInfo, nullptr, &gpu.pool));
+  auto texture = [&](uint32_t binding) -> VkDescriptorSetLayoutBinding {
+    return {binding, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stages, nullptr};
+  };
+  static_assert(MATERIAL_BINDING_COUNT == 7 && MATERIAL_BINDING_UNIFORMS == 0, "one binding each below");
+  createDescriptorSetLayout(ctx, gpu.materialLayout,
+                            {{MATERIAL_BINDING_UNIFORMS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, stages, nullptr},
+                             texture(MATERIAL_BINDING_BASE_COLOR), texture(MATERIAL_BINDING_METALLIC_ROUGHNESS),
+                             texture(MATERIAL_BINDING_NORMAL), texture(MATERIAL_BINDING_OCCLUSION),
+                             texture(MATERIAL_BINDING_EMISSIVE), texture(MATERIAL_BINDING_HEIGHT)});
+  gpu.pool = createDescriptorPool(ctx, gpu.materialLayout, uint32_t(scene.materials.size()));
 
   double kernelMs = 0.0;
   struct Binding {
@@ -346,30 +343,13 @@ void fillScene(const Context& ctx, SceneGpu& gpu, const Scene& scene, float reli
 
   // Descriptor sets, now that every texture exists.
   for (size_t i = 0; i < scene.materials.size(); ++i) {
-    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    alloc.descriptorPool = gpu.pool;
-    alloc.descriptorSetCount = 1;
-    alloc.pSetLayouts = &gpu.materialLayout;
-    VK_CHECK(vkAllocateDescriptorSets(ctx.device, &alloc, &gpu.materials[i].set));
-    VkDescriptorBufferInfo ubo{gpu.materialUniforms.buffer, stride * i, sizeof(shader::MaterialUniforms)};
-    VkDescriptorImageInfo images[MATERIAL_BINDING_COUNT]{};
-    VkWriteDescriptorSet writes[MATERIAL_BINDING_COUNT]{};
-    for (uint32_t b = 0; b < MATERIAL_BINDING_COUNT; ++b) {
-      writes[b] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-      writes[b].dstSet = gpu.materials[i].set;
-      writes[b].dstBinding = b;
-      writes[b].descriptorCount = 1;
-      writes[b].descriptorType = bindings[b].descriptorType;
-      if (b == MATERIAL_BINDING_UNIFORMS) {
-        writes[b].pBufferInfo = &ubo;
-      } else {
-        const Binding& t = materialTextures[i][b];
-        images[b] = {gpu.samplers[size_t(t.sampler)], gpu.textures[size_t(t.texture)].view,
-                     VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-        writes[b].pImageInfo = &images[b];
-      }
+    std::vector<DescriptorInfo> infos{{gpu.materialUniforms.buffer, stride * i, sizeof(shader::MaterialUniforms)}};
+    for (uint32_t b = 1; b < MATERIAL_BINDING_COUNT; ++b) {
+      const Binding& t = materialTextures[i][b];
+      infos.emplace_back(gpu.samplers[size_t(t.sampler)], gpu.textures[size_t(t.texture)].view,
+                         VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
     }
-    vkUpdateDescriptorSets(ctx.device, MATERIAL_BINDING_COUNT, writes, 0, nullptr);
+    gpu.materials[i].set = allocateDescriptorSet(ctx, gpu.pool, gpu.materialLayout, infos);
   }
 }
 
@@ -425,7 +405,7 @@ void destroySceneGpu(const Context& ctx, SceneGpu& gpu) {
   for (VkSampler s : gpu.samplers) vkDestroySampler(ctx.device, s, nullptr);
   destroyBuffer(ctx, gpu.materialUniforms);
   vkDestroyDescriptorPool(ctx.device, gpu.pool, nullptr);
-  vkDestroyDescriptorSetLayout(ctx.device, gpu.materialLayout, nullptr);
+  destroyDescriptorSetLayout(ctx, gpu.materialLayout);
   destroyEnvironmentGpu(ctx, gpu.environment);
   gpu = {};
 }

@@ -3,6 +3,7 @@
 #pragma once
 #include "core/scene/scene.h"
 #include "gpu/passes/environment.h"
+#include "gpu/descriptors.h"
 #include "gpu/passes/normalmap_pass.h"
 #include "gpu/resources.h"
 
@@ -35,7 +36,7 @@ struct SceneGpu {
   std::vector<VkSampler> samplers;  // [0]: glTF's default sampler, then the scene's
   std::vector<GpuMaterial> materials;
   Buffer materialUniforms;
-  VkDescriptorSetLayout materialLayout = VK_NULL_HANDLE;
+  DescriptorSetLayout materialLayout;
   VkDescriptorPool pool = VK_NULL_HANDLE;
   EnvironmentGpu environment;
   Bounds bounds;
