@@ -726,4 +726,20 @@ TEST(GltfCli, HeightAutoIntegratesTheNormalMapToItsOwnDepth) {
   EXPECT_NE(r.out.find("heights from the normal map"), std::string::npos) << r.out;
 }
 
+
+// --height auto decodes the model's normal texture as `vkdemo heights` decodes a file, with its
+// checks: a texture that is no normal map (here a height image in its place) is refused, naming it.
+TEST(GltfCli, HeightAutoRefusesATextureThatIsNoNormalMap) {
+  TempDir dir;
+  std::filesystem::copy_file(std::string(VKDEMO_SOURCE_DIR) + "/assets/cobbles-height.png", dir.path("normal.png"));
+  QuadFile quad;
+  writeText(dir.path("quad.gltf"), quad.json());
+  auto r = runVkdemo({"--model", dir.path("quad.gltf"), "--height", "auto", "--mode", "pom", "--size", "48x48", "-o",
+                      dir.path("pom.png")});
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_NE(r.err.find(dir.path("quad.gltf") + ": image 0 ('normal.png'): not a normal map"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.path("pom.png")));
+}
+
 } // namespace vkdemo::test

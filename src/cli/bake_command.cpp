@@ -291,11 +291,7 @@ Runner addBakeCommand(CLI::App& app) {
   cmd->add_option("--gltf", o->gltfOutput,
                   "Write the low-poly as .glb with TANGENT, the normal map as its normalTexture and the heights "
                   "(vkdemo renders its relief modes with them)");
-  cmd->add_option_function<double>(
-         "--max-memory", [o](double gib) { o->maxBytes = uint64_t(gib * double(1u << 30)); },
-         "Refuse a --size whose bake, or a model whose loading, needs more than this many GiB (default: half of "
-         "this machine's memory)")
-      ->check(numberIn({1e-6, 1e6}));
+  addMaxMemoryOption(*cmd, o->maxBytes, "a --size whose bake, or a model whose loading,");
   return [o, cmd] {
     if (cmd->parsed()) runBake(*o);
   };

@@ -63,4 +63,11 @@ void addDecodeLimitOptions(CLI::App& app, DecodeLimits& limits) {
       ->check(numberIn({1e-6, 1e6}));
 }
 
+void addMaxMemoryOption(CLI::App& app, uint64_t& maxBytes, const std::string& what, const std::string& detail) {
+  app.add_option_function<double>(
+         "--max-memory", [&maxBytes](double gib) { maxBytes = uint64_t(gib * double(1u << 30)); },
+         "Refuse " + what + " needs more than this many GiB" + detail + " (default: half of this machine's memory)")
+      ->check(numberIn({1e-6, 1e6}));
+}
+
 } // namespace vkdemo

@@ -53,5 +53,8 @@ RenderMode parseRenderMode(const std::string& name);
 
 // --max-texels and --max-memory: how large an input image may declare itself (DecodeLimits).
 void addDecodeLimitOptions(CLI::App& app, DecodeLimits& limits);
+// --max-memory GIB into `maxBytes`: "Refuse `what` needs more than this many GiB`detail` (default: half
+// of this machine's memory)".
+void addMaxMemoryOption(CLI::App& app, uint64_t& maxBytes, const std::string& what, const std::string& detail = "");
 
 } // namespace vkdemo

@@ -55,11 +55,7 @@ void addRenderOptions(CLI::App& app, RenderOptions& o) {
   app.add_option("-o,--output", o.output, "Image to write (PNG, or any format OpenImageIO writes). Default: vkdemo-MODE.png");
   app.add_option("--size", o.size, "Image size WxH")->capture_default_str();
   app.add_option("--model", o.model, "glTF 2.0 model (.gltf or .glb) to render instead of the built-in scene");
-  app.add_option_function<double>(
-         "--max-memory", [&o](double gib) { o.maxBytes = uint64_t(gib * double(1u << 30)); },
-         "Refuse a model whose loading needs more than this many GiB: its buffers, images and what its counts "
-         "declare (default: half of this machine's memory)")
-      ->check(numberIn({1e-6, 1e6}));
+  addMaxMemoryOption(app, o.maxBytes, "a model whose loading", ": its buffers, images and what its counts declare");
   app.add_option("--height", o.heightFile,
                  "With --model: height image (SPEC.md heights, 1 = highest) in the uv space of the model's normal "
                  "texture, for bump, parallax, steep, pom and displacement; or 'auto': heights integrated from the "

@@ -79,11 +79,7 @@ Runner addTangentsCommand(CLI::App& app) {
       ->transform(CLI::CheckedTransformer(methods, CLI::ignore_case))
       ->default_str("mikktspace");
   cmd->add_flag("--force", o->force, "Recompute TANGENT where the file has it too (default: keep the file's)");
-  cmd->add_option_function<double>(
-         "--max-memory", [o](double gib) { o->maxBytes = uint64_t(gib * double(1u << 30)); },
-         "Refuse a model whose reading needs more than this many GiB: its buffers and images (default: half of this "
-         "machine's memory)")
-      ->check(numberIn({1e-6, 1e6}));
+  addMaxMemoryOption(*cmd, o->maxBytes, "a model whose reading", ": its buffers and images");
   return [o, cmd] {
     if (cmd->parsed()) runTangents(*o);
   };

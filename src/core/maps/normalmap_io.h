@@ -26,6 +26,12 @@ struct PoissonProblem {
   int width = 0, height = 0;
   std::vector<float> f;
 };
+// A normal map already in memory (a model's texture) as the gradient field it implies, decoded
+// and checked as readNormalMapRhs does, each error an InputError naming `name`. `row(y, rgb)`
+// fills row y as c in [0, 1]³, 3 floats a texel (rows are asked for in parallel).
+GradientField decodeNormalMap(const std::string& name, int width, int height,
+                              const std::function<void(int y, float* rgb)>& row, float strength, Convention convention);
+
 PoissonProblem readNormalMapRhs(const std::string& path, float strength, Convention convention, Wrap wrap,
                                 const DecodeLimits& limits = {},
                                 const std::function<float*(int width, int height)>& destination = {});

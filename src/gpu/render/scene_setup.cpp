@@ -2,6 +2,7 @@
 
 #include "core/io/scope_exit.h"
 #include "core/maps/height_image.h"
+#include "core/maps/normalmap_io.h"
 #include "core/scene/builtin_scene.h"
 #include "gpu/passes/heights_pass.h"
 
@@ -17,6 +18,7 @@ EnvironmentImage environmentImage(const std::string& file) {
 
 PreparedScene prepareScene(const SceneRequest& r) {
   PreparedScene p;
+  p.model = r.model;
   p.view = r.view;
   p.reliefDepth = r.reliefDepth;
   auto t0 = std::chrono::steady_clock::now();
@@ -89,17 +91,17 @@ double heightsFromNormalMaps(const Context& ctx, PreparedScene& prepared, bool k
         // A copy of what is needed: pushing the heights below may move scene.images.
         const SceneImage& normal = scene.images[size_t(m.normal.image)];
         const int width = normal.width;
-        GradientField g{normal.width, normal.height, {}, {}};
         const size_t texels = size_t(normal.width) * size_t(normal.height);
-        g.gx.resize(texels);
-        g.gy.resize(texels);
         const float scale = normal.bits == 16 ? 65535.0f : 255.0f;
-        for (size_t i = 0; i < texels; ++i) {
-          glm::vec3 n = glm::vec3(normal.rgba[4 * i], normal.rgba[4 * i + 1], normal.rgba[4 * i + 2]) / scale * 2.0f - 1.0f;
-          const float len = glm::length(n);
-          n = len > 0.0f ? n / len : glm::vec3(0, 0, 1);
-          normalToGradient(n.x, n.y, n.z, 1.0f, g.gx[i], g.gy[i]);
-        }
+        // glTF's normal textures are OpenGL's convention (SPEC.md §1).
+        const GradientField g = decodeNormalMap(
+            prepared.model + ": " + normal.name, normal.width, normal.height,
+            [&](int y, float* rgb) {
+              const uint16_t* c = normal.rgba.data() + size_t(y) * size_t(width) * 4;
+              for (int x = 0; x < width; ++x)
+                for (int k = 0; k < 3; ++k) rgb[3 * x + k] = float(c[4 * x + k]) / scale;
+            },
+            1.0f, Convention::OpenGL);
         HeightsStats stats;
         std::vector<float> u = integrateHeightsGpu(ctx, pass, g, Wrap::Repeat, &stats);
         ms += stats.solveMs;

@@ -32,6 +32,7 @@ struct SceneRequest {
 constexpr const char* kAutoHeights = "auto";
 
 struct PreparedScene {
+  std::string model; // the request's, for messages
   Scene scene;
   EnvironmentImage environment; // empty unless the request asked for it
   ViewSettings view;
