@@ -102,7 +102,7 @@ vec2 coupling(bool scratch, int offset, int w, int h, Axis ax, Axis ay, int x, i
 }
 
 // (L u)_a = Σ_b c_ab (u_a − u_b) from u, differences first, in the reference's order (laplacian()
-// in core/maps/heights.cpp says why: the other form's rounding is 10⁻⁴ of the relief at 4096²).
+// in core/maps/heights.cpp says why: the other form's rounding feeds the coarse levels noise).
 float laplacian(int offset, int w, int h, Axis ax, Axis ay, int x, int y) {
   ivec4 n = neighbours(x, y, w, h);
   const float here = source1(offset + y * w + x);

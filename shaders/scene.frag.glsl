@@ -22,7 +22,8 @@ layout(location = 0) out vec4 outColor;
 
 // Texture coordinates per set, and their screen derivatives, taken before any branch: inside
 // non-uniform control flow implicit derivatives are undefined (see pom.glsl). Plain variables,
-// not arrays: a dynamically indexed local array goes to scratch memory on llvmpipe (10x slower).
+// not arrays: a dynamically indexed local array goes to scratch memory on llvmpipe, far slower
+// (docs/techniques.md, "Renderer choices measured on lavapipe").
 vec2 uv0, uv1, dx0, dy0, dx1, dy1;
 
 vec4 sampleSet(sampler2D map, uint set) {

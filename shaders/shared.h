@@ -17,9 +17,8 @@ using glm::mat4;
 // ---- normal map from a height field (normalmap.comp.glsl) ----------------------------
 // One invocation walks NORMALMAP_COLUMNS adjacent columns down NORMALMAP_ROWS rows, keeping
 // the rows it has read in registers: each new row costs one vec4 fetch and one or two side
-// taps for four texels. Measured on lavapipe at 4096²: 8 rows beat 16 by ~1.35× and 32 rows
-// were 1.5× slower than 16 (longer unrolled windows, likely spilled); 4 rows: no faster than 8.
-// 128-wide groups were a few % faster than 64 and ~8% faster than 16.
+// taps for four texels. 8 rows × 4 columns an invocation, 128-wide groups: the fastest shape
+// measured on lavapipe (docs/normal-maps.md, "The kernel's shape").
 #define NORMALMAP_GROUP_X 128
 #define NORMALMAP_COLUMNS 4
 #define NORMALMAP_ROWS 8

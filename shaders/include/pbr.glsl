@@ -21,12 +21,12 @@ struct SurfacePbr {
 // for Blinn-Phong of exponent s, whose angular variance is 1/s). In Beckmann terms (GGX's
 // match near its peak; s = 2/α² − 2, Walter et al. 2007) a lobe's slope variance is α²/2, which
 // gives α'² = α² + 2σ² (also Hery et al. 2014, "Geometry into Shading", eq. 3). Measured against
-// a supersampled far view of the cobbles (tests/test_specular_aa.cpp, docs/techniques.md), half of that,
-// α'² = α² + σ², is closer: at 20° above the slab 2σ² made the error 0.87× and bump's 1.36×
-// that without anti-aliasing, σ² 0.36× and 0.67×; at 35° both do about 0.3×. Two reasons push
-// the same way: trilinear filtering picks its level from the footprint's long axis, so at
-// grazing angles each level averages more normals than the pixel covers, and the cobbles' normals
-// are not Gaussian (flat tops, steep edges: the edges shorten n̄ more than they widen the peak).
+// a supersampled far view of the cobbles (tests/test_specular_aa.cpp), half of that, α'² = α² + σ²,
+// is closer at grazing views (docs/techniques.md, "Far away: normal-map mips and specular
+// anti-aliasing"). Two reasons push the same way: trilinear filtering picks its level from the
+// footprint's long axis, so at grazing angles each level averages more normals than the pixel
+// covers, and the cobbles' normals are not Gaussian (flat tops, steep edges: the edges shorten n̄
+// more than they widen the peak).
 // `slopeScale`: the normal map's XY scale (glTF normalTexture.scale), which scales the slopes.
 // At level 0 |n̄| = 1 (the mips store it in alpha, mips.comp), so this changes nothing there.
 float toksvigRoughness(float roughness, float meanLength, float slopeScale) {

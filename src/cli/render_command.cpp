@@ -306,7 +306,7 @@ void runRender(RenderOptions o) {
   checkOutputPath(o.output);
   auto start = std::chrono::steady_clock::now();
   // The device and the prefiltered environment do not depend on the model: they are made on a
-  // second thread while the model loads (on a 1M-triangle model, 0.3 s of the whole command).
+  // second thread while the model loads (docs/benchmarks.md, "Loading a model: `vkdemo bench load`").
   std::future<std::unique_ptr<GpuStart>> gpuStart = std::async(
       std::launch::async, [device = o.device, tessellation = !o.noTessellation, file = o.environment] {
         auto ready = std::make_unique<GpuStart>(device, tessellation);

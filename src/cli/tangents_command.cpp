@@ -28,7 +28,8 @@ void runTangents(const TangentsOptions& o) {
   const auto start = Clock::now();
   // A model passes through several copies of its size (file, parsed buffer, mesh, new buffer).
   // Large blocks from the heap rather than fresh mappings: a freed copy's pages are reused,
-  // where each new mapping's first touch is a page fault (about a third of the time here).
+  // where each new mapping's first touch is a page fault (a large share of the command's time:
+  // docs/benchmarks.md, "The whole `vkdemo tangents` command").
   mallopt(M_MMAP_THRESHOLD, 1 << 30);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   checkGltfOutputPath(o.output);

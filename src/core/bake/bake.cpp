@@ -91,8 +91,8 @@ void buildEmbreeScene(EmbreeScene& e, const Mesh& high) {
   rtcCommitGeometry(geometry);
   rtcAttachGeometry(e.scene, geometry);
   rtcReleaseGeometry(geometry);
-  // Morton-code build: a few times faster to build than the default, and the rays here are
-  // coherent enough not to pay it back in traversal.
+  // Morton-code build: faster to build than the default, and the rays here are coherent enough
+  // not to pay it back in traversal (docs/benchmarks.md, "Baking: `vkdemo bench bake`").
   rtcSetSceneBuildQuality(e.scene, RTC_BUILD_QUALITY_LOW);
   rtcCommitScene(e.scene);
   checkEmbree(e.device, "building the detailed mesh's BVH");

@@ -22,8 +22,7 @@ constexpr int kMaxBakeSide = 32768;
 
 // The furthest a cage may lie from the low-poly, in multiples of the low-poly's bounding radius.
 // A ray's origin is a float, so what it finds loses precision with its distance (measured on a
-// tilted relief: heights 0.02% off at 141 radii, 0.8% at 1414, 20% and misses at 141000), and
-// Embree aborts on an origin beyond ±1.8e18.
+// tilted relief: docs/baking.md, "Bad input"), and Embree aborts on an origin beyond ±1.8e18.
 constexpr float kMaxCageReach = 100.0f;
 
 struct BakeSettings {

@@ -1,8 +1,8 @@
 // Large host arrays on transparent huge pages. Linux (Debian's default THP mode "madvise") backs
 // memory with 4 KiB pages unless asked, and the first touch of each costs a page fault: on a
-// virtual machine like the CI's that is about a microsecond, and a 4096² heights solve touches
-// ~0.7 GB of fresh memory (180,000 faults, a fifth of the command's CPU time). Asked, the kernel
-// faults in 2 MiB at a time. Only a hint: where it is refused, or THP is off, nothing changes.
+// virtual machine like the CI's, a real share of a large heights solve's CPU time
+// (docs/benchmarks.md, "`vkdemo normals` and `vkdemo heights`"). Asked, the kernel faults in
+// 2 MiB at a time. Only a hint: where it is refused, or THP is off, nothing changes.
 #pragma once
 #include <cstddef>
 #include <vector>

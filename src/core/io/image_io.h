@@ -76,8 +76,8 @@ class PngEncoder;
 // Streams rows into a temporary file (OutputFile), renamed into place by commit(); a failure
 // at any step, or destruction before commit(), leaves no file and the target untouched.
 // finish() instead hands over the complete file, for an OutputSet to publish with others.
-// PNG goes through PngEncoder (several times faster than libpng at zlib level 1); every other
-// format through OpenImageIO.
+// PNG goes through PngEncoder (faster than libpng, smaller files: png_encoder.h says how); every
+// other format through OpenImageIO.
 class ImageFileWriter {
 public:
   ImageFileWriter(const std::string& path, int width, int height, int channels, OIIO::TypeDesc format);

@@ -1,8 +1,8 @@
 // A fast reader for the PNGs vkdemo's tools pass between them: 8- and 16-bit grey, grey + alpha,
 // RGB and RGBA, not interlaced. Intel ISA-L inflates the image data, rows are unfiltered here,
-// and samples come out as floats exactly as OpenImageIO gives them (v / (2^bits − 1)). On a
-// 4096² 16-bit RGB normal map that is several times faster than libpng through OpenImageIO,
-// which unpacks the whole image into a buffer of its own before handing over any row. Every
+// and samples come out as floats exactly as OpenImageIO gives them (v / (2^bits − 1)). That is
+// faster than libpng through OpenImageIO, which unpacks the whole image into a buffer of its own
+// before handing over any row (docs/benchmarks.md, "`vkdemo normals` against OpenCV"). Every
 // other PNG (palette, 1–4-bit, interlaced, tRNS, sBIT) is left to OpenImageIO.
 #pragma once
 #include <isa-l/igzip_lib.h>

@@ -92,9 +92,9 @@ void PngEncoder::startBand(int index) {
   const size_t packed = rowBytes_ - 1;
   const bool wide = bits_ == 16;
   tasks_->group.run([band, packed, wide] {
-    // PNG stores 16-bit samples big-endian; then "Up": each byte minus the one above it. On a
-    // 4096² 16-bit normal map Up compresses as well as Paeth (49.5 against 49.8 MB) and better
-    // than Sub (54.7 MB), at a fraction of Paeth's cost.
+    // PNG stores 16-bit samples big-endian; then "Up": each byte minus the one above it. On
+    // normal maps Up compresses as well as Paeth and better than Sub, at a fraction of Paeth's
+    // cost (docs/benchmarks.md, "`vkdemo normals` against OpenCV").
     auto bigEndian = [&](const uint8_t* in, uint8_t* out) {
       if (!wide) return std::memcpy(out, in, packed), void();
       for (size_t i = 0; i < packed; i += 2) out[i] = in[i + 1], out[i + 1] = in[i];

@@ -1,6 +1,7 @@
 // A fast PNG encoder for vkdemo's 8- and 16-bit outputs. Rows are filtered (PNG filter "Up")
-// and deflated in bands, all bands at once on every core, with Intel ISA-L at its level 2: on a
-// 4096² 16-bit normal map that is about 5× faster than zlib at level 1, and the file is smaller.
+// and deflated in bands, all bands at once on every core, with Intel ISA-L at its level 2: faster
+// than zlib at level 1, and the files are smaller (docs/benchmarks.md, "`vkdemo normals` against
+// OpenCV").
 // Each band is an independent piece of one zlib stream (byte-aligned by a full flush, so the
 // next band starts a new deflate block with no history), so any PNG reader reads the result.
 #pragma once

@@ -16,7 +16,8 @@ constexpr GradientFilter kFixedFilters[] = {GradientFilter::Central, GradientFil
 // The reference reaches 4 texels out; samples stay that far from the edges, so that no edge mode
 // (clamp's one-sided differences, a repeat seam) is mistaken for detail.
 constexpr int kReach = 4;
-// About 64K samples: the estimates' own noise is then a few percent, and 4096² costs milliseconds.
+// About 64K samples: the estimates' own noise is then a few percent, and the cost is small beside
+// decoding the image (docs/normal-maps.md, "`--filter auto`, the default").
 constexpr int kMaxSampleRows = 256;
 constexpr size_t kTargetSamples = 1 << 16;
 

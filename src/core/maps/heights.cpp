@@ -88,8 +88,8 @@ Coupling coupling(const float* u, const LevelView& v, int x, int y, Wrap wrap) {
 
 // (L u)_a = Σ_b c_ab (u_a − u_b), the differences taken first: u is smooth, so u_a − u_b is exact
 // in float and far smaller than u. The form Σ c u_a − Σ c u_b cancels two sums the size of u,
-// and at 4096² that rounding, restricted and solved on the coarse levels, left each V-cycle an
-// error of 10⁻⁴ of the relief (FMG alone was better than FMG and two V-cycles).
+// and that rounding, restricted and solved on the coarse levels, is noise that more V-cycles
+// only chase (measured: docs/heights.md, "The solver").
 float laplacian(const float* u, const LevelView& v, int x, int y, Wrap wrap) {
   const int w = v.level.width;
   Neighbours n = neighbours(x, y, w, v.level.height, wrap);

@@ -63,11 +63,11 @@ size_t multigridTexels(const std::vector<MultigridLevel>& levels); // total over
 
 // Smoothing sweeps before / after the coarse correction (on level 0 and on the coarser levels),
 // and V-cycles after full multigrid: enough that the algebraic error of an image is within two
-// 16-bit output steps RMS, a tenth of the discretisation's own error on fine detail
+// 16-bit output steps RMS, well below the discretisation's own error on fine detail
 // (HeightsCpu.ConvergesToTheLeastSquaresSolution measures it). Level 0 takes one sweep each way:
 // it costs three quarters of the whole solve, and a second pair there changes the answer by less
-// than the coarse levels' own error (on 12-texel waves at 1024², 1.1·10⁻⁵ of the range RMS with
-// two pairs, 0.9·10⁻⁵ with one), where one pair fewer on every level leaves 6·10⁻⁵.
+// than the coarse levels' own error, where a pair fewer on every level does not (measured:
+// docs/heights.md, "The solver").
 // vCycles < 0: as the problem needs (multigridVCycles).
 struct MultigridSchedule {
   int preSmooth = 2, postSmooth = 2;
@@ -80,9 +80,9 @@ struct MultigridSchedule {
 // The V-cycles after full multigrid that `schedule` asks for on a width × height problem. As the
 // problem needs: none where both sizes are powers of two and the map tiles (every level is whole
 // cells, so the cubic interpolation of full multigrid starts each level within the
-// discretisation's own error: 1–2 16-bit steps RMS are left); one more otherwise (clamp's edges
-// and an odd size's narrower cells are discretised less well on the coarse levels: without it,
-// five steps are left; with it, under one).
+// discretisation's own error); one more otherwise (clamp's edges and an odd size's narrower cells
+// are discretised less well on the coarse levels, and full multigrid alone leaves several 16-bit
+// steps). Measured: docs/heights.md, "The solver".
 int multigridVCycles(const MultigridSchedule& schedule, int width, int height, Wrap wrap);
 
 // u (level 0, w×h) solving L u = f, by the schedule. Mean not removed.

@@ -25,7 +25,8 @@ constexpr double kPositionCollinear = 1e-7;
 constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
 
 // Interior angle at a of triangle (a, b, c); 0 (not NaN) when an edge has zero length. acos
-// loses digits near 0 and π, which a weight can afford, and costs a sixth of atan2.
+// loses digits near 0 and π, which a weight can afford, and is much cheaper than atan2
+// (docs/benchmarks.md, "The methods alone").
 double cornerAngle(const dvec3& a, const dvec3& b, const dvec3& c) {
   const dvec3 e1 = b - a, e2 = c - a;
   const double lengths = std::sqrt(glm::dot(e1, e1) * glm::dot(e2, e2));

@@ -26,8 +26,8 @@ struct HeightsPass {
 void createHeightsPass(const Context& ctx, HeightsPass& pass);
 // Runs a small solve with `wrap` (64×64: every kernel, 4-wide and per-texel), so that each
 // pipeline is compiled before the real one: llvmpipe compiles a compute shader's machine code at
-// its first dispatch, about 2 s for these at 4096² on the 2-core machine, which the command hides
-// behind the image's decoding.
+// its first dispatch, seconds for these on lavapipe (docs/heights.md, "The solver"), which the
+// command hides behind the image's decoding.
 void warmHeightsPipelines(const Context& ctx, HeightsPass& pass, Wrap wrap);
 void destroyHeightsPass(const Context& ctx, HeightsPass& pass);
 

@@ -1,6 +1,7 @@
 // Mip chains made by a compute shader (mips.comp): each level the 2×2 mean of the level above,
-// sRGB textures averaged in linear light. On lavapipe this is several times faster than a chain
-// of vkCmdBlitImage; where a format cannot be a storage image, the blits remain (generateMips).
+// sRGB textures averaged in linear light. On lavapipe this is faster than a chain of
+// vkCmdBlitImage (docs/techniques.md, "Rendering: `vkdemo --mode M`"); where a format cannot be a
+// storage image, the blits remain (generateMips).
 // Normal maps get a chain of their own: unit directions, and in alpha the length of the mean
 // normal over each texel's footprint, for specular anti-aliasing (mips.comp explains).
 #pragma once

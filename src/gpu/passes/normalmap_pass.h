@@ -60,8 +60,8 @@ struct NormalMapStats {
 };
 
 // Band buffers hold 16 MiB unless a caller asks otherwise: reused band buffers stay mapped and
-// warm, where one image-sized buffer costs a first-touch page fault per 4 KiB (measured: +250 ms
-// kernel, +100 ms upload at 4096²).
+// warm, where one image-sized buffer costs a first-touch page fault per 4 KiB (measured:
+// docs/normal-maps.md, "Band buffers").
 constexpr size_t kNormalMapBandBytes = size_t(16) << 20;
 // Bytes per texel of a band's heights with the halo rows above and below its one row of output:
 // a row of the image needs this many times its width in one band buffer.

@@ -56,7 +56,8 @@ struct Renderer {
   std::array<Buffer, kFramesInFlight> uniforms{};
   // Pipelines per mode × cull mode × front face × blending, for the combinations the scene
   // uses. Static state rather than dynamic: lavapipe compiles a draw-time variant of a pipeline
-  // whose cull mode or front face is dynamic, 200-300 ms on the first draw of each.
+  // whose cull mode or front face is dynamic, a long stall at the first draw of each
+  // (docs/techniques.md, "Renderer choices measured on lavapipe").
   struct PipelineKey {
     RenderMode mode;
     bool doubleSided; // cull none, else back faces

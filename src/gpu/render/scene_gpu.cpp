@@ -72,8 +72,9 @@ VkSampler createSampler(const Context& ctx, const SceneSampler& s) {
   info.addressModeW = VK_SAMPLER_ADDRESS_MODE_REPEAT;
   // A minification filter without mip-mapping reads level 0 only.
   info.maxLod = s.useMipmaps ? VK_LOD_CLAMP_NONE : 0.0f;
-  // No anisotropic filtering: on lavapipe it made POM 8x slower and left speckles of wrong
-  // texels on steep relief; trilinear keeps every device's images alike for the golden tests.
+  // No anisotropic filtering: on lavapipe it made POM many times slower and left speckles of
+  // wrong texels on steep relief; trilinear keeps every device's images alike for the golden
+  // tests (docs/techniques.md, "Renderer choices measured on lavapipe").
   VkSampler sampler;
   VK_CHECK(vkCreateSampler(ctx.device, &info, nullptr, &sampler));
   return sampler;
