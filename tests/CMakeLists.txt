@@ -12,6 +12,11 @@ target_link_libraries(vkdemo_tests PRIVATE vkdemo_cli TinyGLTF::TinyGLTF ZLIB::Z
 add_executable(vkdemo_window_tests ${WINDOW_TEST_SOURCES})
 target_link_libraries(vkdemo_window_tests PRIVATE vkdemo_cli_window GTest::gtest GTest::gtest_main)
 set(TEST_EXECUTABLES vkdemo_tests vkdemo_window_tests)
+# The tests' own code is checks and fixtures: -O1 compiles it in about four fifths of the time;
+# the code under test keeps the build's optimisation.
+foreach(exe ${TEST_EXECUTABLES})
+  target_compile_options(${exe} PRIVATE -O1)
+endforeach()
 # Preloaded into vkdemo by the fault tests: failures no file system gives on demand.
 add_library(vkdemo_fault_shim SHARED shim/fault_shim.cpp)
 target_link_libraries(vkdemo_fault_shim PRIVATE ${CMAKE_DL_LIBS})
@@ -57,43 +62,45 @@ endif()
 # The pipeline cache (src/gpu/pipeline_cache.h) in the build tree: tests neither read nor fill the
 # user's own, and a fresh build starts cold.
 set(TEST_ENV "VK_ICD_FILENAMES=${LAVAPIPE_ICD};XDG_RUNTIME_DIR=/tmp;VKDEMO_VALIDATE=1;VKDEMO_PIPELINE_CACHE=${CMAKE_BINARY_DIR}/pipeline-cache")
+# One ctest test per suite, in one process (tests/add_suite_tests.cmake says why). A single test:
+# build/tests/vkdemo_tests --gtest_filter=Suite.Name, with the environment above.
+# The sanitizer build (.ci/run's second stage) leaves out the image tests whose work is lavapipe
+# rasterising and tessellating hundreds of frames, the presets' level-64 displacement references
+# among them (ASan's allocator makes tessellation on lavapipe ~17x slower); our code in them
+# (loading, upload, recording) runs in every other test there too. The window tests (Xvfb, X11
+# and xcb, whose process-lifetime allocations LeakSanitizer reports) run in the first build only.
+set(SANITIZER_SKIPS "")
 if(VKDEMO_SANITIZE)
-  # One ctest test per GoogleTest test: .ci/run's sanitizer stage leaves out single heavy tests by name.
-  foreach(exe ${TEST_EXECUTABLES})
-    gtest_discover_tests(${exe}
-      PROPERTIES ENVIRONMENT "${TEST_ENV}" TIMEOUT 600
-      DISCOVERY_TIMEOUT 60)
-  endforeach()
-else()
-  # One ctest test per suite, in one process (tests/add_suite_tests.cmake says why). A single test:
-  # build/tests/vkdemo_tests --gtest_filter=Suite.Name, with the environment above.
-  # The fast tier (`ctest -L fast`, docs/testing.md): the suites that check each subsystem in a
-  # few seconds each, for the edit-test loop; the whole suite stays what CI runs.
-  set(FAST_SUITES
-    PngDecoder PngEncoder OutputFileTest TemporaryNames OutputNames DecodeLimitsTest Signals # io
-    Tangents Both/TangentMethods Shapes                                  # meshes and tangent frames
-    NormalsCpu HeightsCpu Material ReliefDepthTest                       # maps, material, scene
-    GltfLoad GltfWriter TangentsGltf                                     # glTF
-    BakeRaster BakeFrame BakePadding BakeFlat BakeCurved                 # baking
-    VkCheck GpuErrors PipelineCache PipelineCacheGpu RenderDraws RenderModes RenderGoldens
-    LightingTest SpecularAaTest                                          # gpu and rendering
-    OptionRule ViewerControls Swapchain WindowCli)                       # command line and window
-  string(REPLACE ";" "," FAST_SUITES_ARG "${FAST_SUITES}")
-  foreach(exe ${TEST_EXECUTABLES})
-    set(SUITE_TESTS_FILE ${CMAKE_CURRENT_BINARY_DIR}/${exe}_suites.cmake)
-    add_custom_command(TARGET ${exe} POST_BUILD
-      COMMAND ${CMAKE_COMMAND} -D TEST_EXECUTABLE=$<TARGET_FILE:${exe}> -D OUTPUT=${SUITE_TESTS_FILE}
-              -D WORKING_DIRECTORY=${CMAKE_CURRENT_BINARY_DIR} "-DTEST_ENV=${TEST_ENV}" -D TIMEOUT=1800
-              -D FAST_SUITES=${FAST_SUITES_ARG}
-              -P ${CMAKE_CURRENT_SOURCE_DIR}/add_suite_tests.cmake
-      VERBATIM)
-    # Before the first build there is no list: ctest then shows one failing test saying so.
-    file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/${exe}_suites_include.cmake
-         "if(EXISTS \"${SUITE_TESTS_FILE}\")\n  include(\"${SUITE_TESTS_FILE}\")\n"
-         "else()\n  add_test(${exe}_NOT_BUILT ${exe}_NOT_BUILT)\nendif()\n")
-    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/${exe}_suites_include.cmake)
-  endforeach()
+  set(SANITIZER_SKIPS RenderTest.DisplacementCovers* RenderTest.ApproximationLadder* RenderTest.EveryModeDiffers*
+      KhronosCells.* GltfCli.EveryModeOnAModel* TechniqueTest.* PresetTest.* WindowTest.*)
 endif()
+# The fast tier (`ctest -L fast`, docs/testing.md): the suites that check each subsystem in a
+# few seconds each, for the edit-test loop; the whole suite stays what CI runs.
+set(FAST_SUITES
+  PngDecoder PngEncoder OutputFileTest TemporaryNames OutputNames DecodeLimitsTest Signals # io
+  Tangents Both/TangentMethods Shapes                                  # meshes and tangent frames
+  NormalsCpu HeightsCpu Material ReliefDepthTest                       # maps, material, scene
+  GltfLoad GltfWriter TangentsGltf                                     # glTF
+  BakeRaster BakeFrame BakePadding BakeFlat BakeCurved                 # baking
+  VkCheck GpuErrors PipelineCache PipelineCacheGpu RenderDraws RenderModes RenderGoldens
+  LightingTest SpecularAaTest                                          # gpu and rendering
+  OptionRule ViewerControls Swapchain WindowCli)                       # command line and window
+string(REPLACE ";" "," FAST_SUITES_ARG "${FAST_SUITES}")
+string(REPLACE ";" "," SKIPS_ARG "${SANITIZER_SKIPS}")
+foreach(exe ${TEST_EXECUTABLES})
+  set(SUITE_TESTS_FILE ${CMAKE_CURRENT_BINARY_DIR}/${exe}_suites.cmake)
+  add_custom_command(TARGET ${exe} POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -D TEST_EXECUTABLE=$<TARGET_FILE:${exe}> -D OUTPUT=${SUITE_TESTS_FILE}
+            -D WORKING_DIRECTORY=${CMAKE_CURRENT_BINARY_DIR} "-DTEST_ENV=${TEST_ENV}" -D TIMEOUT=1800
+            -D FAST_SUITES=${FAST_SUITES_ARG} "-DSKIP=${SKIPS_ARG}"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/add_suite_tests.cmake
+    VERBATIM)
+  # Before the first build there is no list: ctest then shows one failing test saying so.
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/${exe}_suites_include.cmake
+       "if(EXISTS \"${SUITE_TESTS_FILE}\")\n  include(\"${SUITE_TESTS_FILE}\")\n"
+       "else()\n  add_test(${exe}_NOT_BUILT ${exe}_NOT_BUILT)\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/${exe}_suites_include.cmake)
+endforeach()
 
 # Every include in src/ points down the subsystems' link lines (tests/check_layers.py).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
