@@ -31,14 +31,15 @@ vkdemo_add_fuzzer(gltf
   LIBS vkdemo_gltf)
 # tests/fuzz/gltf/corpus/ was written by tests/fuzz/gltf/make_seeds.py.
 
-# The structure-aware glTF target: the loader as `vkdemo bake` reads meshes and `vkdemo tangents`'
-# reader and writer, with a mutator that edits the JSON (gltf_struct/gltf_mutator.h) and a guard
-# on every file opened (gltf_struct/open_guard.h). Those two are the harness's own, built without
-# coverage instrumentation: the fuzzer is guided by the loader's branches only.
+# The structure-aware glTF target: the loader as `vkdemo bake` reads meshes (its worldMesh is the
+# baker's, so it links vkdemo_bake) and `vkdemo tangents`' reader and writer, with a mutator that
+# edits the JSON (gltf_struct/gltf_mutator.h) and a guard on every file opened
+# (gltf_struct/open_guard.h). Those two are the harness's own, built without coverage
+# instrumentation: the fuzzer is guided by the loader's branches only.
 vkdemo_add_fuzzer(gltf_struct
   SOURCES ${CMAKE_SOURCE_DIR}/src/core/gltf/gltf_loader.cpp ${CMAKE_SOURCE_DIR}/src/core/gltf/gltf_access.cpp
           ${CMAKE_SOURCE_DIR}/src/core/gltf/gltf_tangents.cpp
-  LIBS vkdemo_gltf)
+  LIBS vkdemo_bake)
 add_library(fuzz_gltf_struct_harness STATIC gltf_struct/gltf_mutator.cpp gltf_struct/open_guard.cpp)
 target_link_libraries(fuzz_gltf_struct_harness PUBLIC nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_link_libraries(fuzz_gltf_struct PRIVATE fuzz_gltf_struct_harness)
