@@ -314,6 +314,21 @@ void readOpenedInBands(const std::string& path, OpenedImage& opened, const Decod
                      " channel(s): decoding needs " + (fits ? bytesText(bytes) : std::string("more than 2^64 bytes")) +
                      ", more than the limit of " + bytesText(byteLimit) +
                      (limits.maxBytes ? "" : ", half of this machine's memory") + " (raise it with --max-memory)");
+  // OpenImageIO's scanline readers convert through a buffer of their own of at least its
+  // "read_chunk" rows (or a TIFF's strip), whatever band is asked for: a 65536-texel row of 256
+  // channels made it ask for 4 GiB (found by the fuzzer).
+  if (!tiled && !png) {
+    int readChunk = 256;
+    OIIO::getattribute("read_chunk", readChunk);
+    const uint64_t chunkRows = uint64_t(std::max({1, readChunk, spec.get_int_attribute("tiff:RowsPerStrip", 0)}));
+    const uint64_t rowBytes = uint64_t(spec.scanline_bytes(true));
+    uint64_t chunkBytes = 0;
+    if (!multiply(chunkRows, rowBytes, chunkBytes) || chunkBytes > byteLimit)
+      throw InputError(path + ": declares " + declared + " texels of " + std::to_string(spec.nchannels) +
+                       " channel(s): its reader decodes " + std::to_string(chunkRows) + " rows of " + bytesText(rowBytes) +
+                       " at once, more than the limit of " + bytesText(byteLimit) +
+                       (limits.maxBytes ? "" : ", half of this machine's memory") + " (raise it with --max-memory)");
+  }
 
   std::vector<float> buffer(rows * rowFloats);
   if (png) {
