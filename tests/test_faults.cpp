@@ -172,6 +172,20 @@ TEST(HostileImages, ExrAttributeSizesAreCheckedAgainstTheFile) {
   }
 }
 
+// A 65536x1 TIFF of 256 one-byte channels (found by the fuzzer): OpenImageIO's scanline reader
+// converts through a buffer of its own "read_chunk" (256) rows whatever band is asked for, here
+// 4 GiB. That buffer is counted against --max-memory before anything is read.
+TEST(HostileImages, ReaderChunksCountAgainstTheMemoryLimit) {
+  TempDir dir;
+  const std::string input = readWhole(std::string(VKDEMO_SOURCE_DIR) + "/tests/fuzz/image/corpus/tiff-strips-claim-4gb");
+  writeBytes(dir.path("wide.tif"), input.substr(1)); // the fuzzer's first byte picks the extension
+  FaultRun r = runVkdemoWith({"normals", dir.path("wide.tif"), "-o", dir.path("out.png"), "--cpu", "--max-memory", "1"},
+                             {.timeoutSeconds = 30});
+  expectOneLineFailure(r, "wide.tif: declares 65536x1 texels of 256 channel(s): its reader decodes 256 rows of 16.0 MiB at "
+                          "once, more than the limit of 1.0 GiB (raise it with --max-memory)", "--max-memory 1");
+  EXPECT_FALSE(std::filesystem::exists(dir.path("out.png")));
+}
+
 // OpenImageIO 2.4's DPX reader allocates what the header claims inside open() (2.8 GB for this
 // fuzzed file), before any size can be checked: DPX is refused by its magic number, either byte
 // order, for heights and normal maps alike.
